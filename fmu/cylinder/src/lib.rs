@@ -1,0 +1,1 @@
+//! STUB: the cylinder FMU (to be written by the FMU helper).

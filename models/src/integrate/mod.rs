@@ -1,0 +1,99 @@
+//! ODE integrators.
+//!
+//! CONTRACT (fixed by the lead; the integrator helper fills in the bodies, the model helpers code
+//! against these signatures — change them only together):
+//!
+//! - [`OdeSystem`]: `dy/dt = f(t, y)` on a fixed-size state `SVector<f64, N>`.
+//! - [`EventFunctions`]: zero-crossing functions `g_i(t, y)` with a crossing direction each, as
+//!   ode45's event functions.
+//! - [`Dopri5`]: adaptive Dormand–Prince 5(4) with error control, FSAL, the 4th-order dense
+//!   output, and event location by root finding on the dense output. `advance` integrates from the
+//!   current state until `t_end` (hit exactly) or the first event, whichever comes first.
+//! - After the caller changes the system at an event (new leg command, new mode), it must call
+//!   [`Dopri5::restart`] so no stale derivative (FSAL) is reused.
+//! - [`FixedStep`]: a fixed-step path for the stiff relaxed model (classical RK4 or a semi-implicit
+//!   scheme), same `advance` semantics (events located inside a step by the step's interpolant).
+
+use nalgebra::SVector;
+
+pub mod dopri5;
+pub mod fixed;
+
+pub use dopri5::{Dopri5, Dopri5Options};
+pub use fixed::FixedStep;
+
+/// A first-order ODE system `dy/dt = f(t, y)`; `t` in seconds.
+pub trait OdeSystem<const N: usize> {
+    /// Evaluates the right-hand side into `dy`.
+    fn rhs(&mut self, t: f64, y: &SVector<f64, N>, dy: &mut SVector<f64, N>);
+}
+
+/// Which sign change of an event function counts as an event.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub enum Direction {
+    /// `g` goes from negative to non-negative.
+    Rising,
+    /// `g` goes from positive to non-positive.
+    Falling,
+    /// Either.
+    Either,
+}
+
+/// Event (zero-crossing) functions watched during integration.
+pub trait EventFunctions<const N: usize> {
+    /// Number of event functions.
+    fn count(&self) -> usize;
+    /// Evaluates all event functions at `(t, y)` into `g` (length `count()`).
+    fn eval(&self, t: f64, y: &SVector<f64, N>, g: &mut [f64]);
+    /// The crossing direction that triggers event `i`.
+    fn direction(&self, i: usize) -> Direction;
+}
+
+/// No events.
+pub struct NoEvents;
+impl<const N: usize> EventFunctions<N> for NoEvents {
+    fn count(&self) -> usize {
+        0
+    }
+    fn eval(&self, _t: f64, _y: &SVector<f64, N>, _g: &mut [f64]) {}
+    fn direction(&self, _i: usize) -> Direction {
+        Direction::Either
+    }
+}
+
+/// Why [`Dopri5::advance`] / [`FixedStep::advance`] returned.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Stop {
+    /// The state is at `t_end` exactly.
+    Reached,
+    /// Event `index` occurred at time `t`; the integrator state has been moved to that time
+    /// (`state()` returns the located event point). If several fire in one step, the earliest.
+    Event { index: usize, t: f64 },
+}
+
+/// Integration failures.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum IntegrationError {
+    /// The step size fell below the minimum at time `t` (s).
+    #[error("step size underflow at t = {t} s (h = {h} s)")]
+    StepUnderflow { t: f64, h: f64 },
+    /// The right-hand side produced a non-finite value at time `t` (s).
+    #[error("non-finite state or derivative at t = {t} s")]
+    NonFinite { t: f64 },
+    /// More than the allowed number of steps in one `advance` call.
+    #[error("too many steps ({steps}) before t = {t} s")]
+    TooManySteps { t: f64, steps: usize },
+}
+
+/// Work counters, for benchmarks and diagnostics.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Counters {
+    /// Right-hand-side evaluations.
+    pub rhs_evals: u64,
+    /// Accepted steps.
+    pub accepted: u64,
+    /// Rejected steps.
+    pub rejected: u64,
+    /// Events located.
+    pub events: u64,
+}

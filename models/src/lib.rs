@@ -1,0 +1,21 @@
+//! # trrex-models — the physics of the TRREx co-simulation toolkit
+//!
+//! Pure Rust on nalgebra, no FFI and no knowledge of FMI. Every model here is usable on its own
+//! (tests, sweeps, benchmarks) and is wrapped by the `fmu/` crates for export.
+//!
+//! Module map (one concept per module):
+//! - [`integrate`] — ODE integrators: adaptive Dormand–Prince 5(4) with dense output and event
+//!   location, and a fixed-step path for stiff penalty models.
+//! - [`params`] — parameter sets (TOML, serde) with validation that names the offending field.
+//! - [`terrain`] — ground surfaces (gravity, rolling resistance, friction, slope).
+//! - [`actuator`] — leg actuation profiles (rest-to-rest cubic, linear-motor piston linkage).
+//! - [`controller`] — the event-driven leg controller (static and dynamic ranges).
+//! - [`cylinder`] — the planar (cylindrical) TRREx: geometry, the no-slip Newton–Euler model, the
+//!   constraint-relaxation model, monitors and the simulation driver.
+
+pub mod actuator;
+pub mod controller;
+pub mod cylinder;
+pub mod integrate;
+pub mod params;
+pub mod terrain;

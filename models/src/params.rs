@@ -1,0 +1,1 @@
+//! STUB: to be written (see the lead's plan).

@@ -1,0 +1,1 @@
+//! STUB: the trrex master library (to be written by the runtime helpers).

@@ -1,0 +1,57 @@
+//! `cargo xtask …` — the project's build, packaging, test and benchmark tasks.
+//!
+//! - `fmu` — build the FMU crates in release and package `target/fmu/<name>.fmu`.
+//! - `conformance` — check the packaged FMUs as an importer would (and through FMPy).
+//! - `python` — create the project's Python virtual environment (FMPy, pythonfmu) in `target/venv`.
+//! - `bench` — benchmarks, reported as ratios against baselines measured in the same run.
+//! - `demo` — the main job: package the FMU, run the demo mission, write CSV and a plot.
+//! - `test` — every test: fmt, clippy, packaging, `cargo test`, conformance.
+
+mod bench;
+mod conformance;
+mod demo;
+mod fmu;
+mod python;
+mod test;
+mod workspace;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser)]
+#[command(name = "cargo xtask", about = "TRREx project tasks")]
+struct Cli {
+    #[command(subcommand)]
+    task: Task,
+}
+
+#[derive(Subcommand)]
+enum Task {
+    /// Build and package FMUs into target/fmu/.
+    Fmu(fmu::Args),
+    /// Conformance-test the packaged FMUs (native importer checks and FMPy).
+    Conformance(conformance::Args),
+    /// Create or update the Python virtual environment in target/venv.
+    Python,
+    /// Run the benchmarks.
+    Bench(bench::Args),
+    /// Run the demo mission end to end (main job).
+    Demo(demo::Args),
+    /// Run every test (what CI runs).
+    Test(test::Args),
+}
+
+fn main() {
+    let cli = Cli::parse();
+    let result = match cli.task {
+        Task::Fmu(a) => fmu::run(&a).map(|_| ()),
+        Task::Conformance(a) => conformance::run(&a),
+        Task::Python => python::ensure_venv().map(|_| ()),
+        Task::Bench(a) => bench::run(&a),
+        Task::Demo(a) => demo::run(&a),
+        Task::Test(a) => test::run(&a),
+    };
+    if let Err(e) = result {
+        eprintln!("xtask: error: {e:#}");
+        std::process::exit(1);
+    }
+}
