@@ -1,1 +1,5 @@
-//! STUB: the trrex master library (to be written by the runtime helpers).
+//! `trrex`: an FMI 2.0 co-simulation master — FMU import (zip, XML, libloading), master
+//! algorithm, CSV results, SVG plots, and the rhai mission engine.
+
+pub mod error;
+pub mod master;
