@@ -14,8 +14,10 @@
 //!   constraint-relaxation model, monitors and the simulation driver.
 
 pub mod actuator;
+pub mod contact;
 pub mod controller;
 pub mod cylinder;
 pub mod integrate;
+pub mod joint;
 pub mod params;
 pub mod terrain;
