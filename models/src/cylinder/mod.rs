@@ -17,6 +17,9 @@
 //! - `monitor` — slip, ground interference, stall.
 //! - `sim` — the driver combining formulation, actuators, controller and monitors.
 
+pub mod geometry;
+pub mod sim;
+
 use serde::{Deserialize, Serialize};
 
 /// Equations of motion used by a [`Simulation`] (FMU parameter `formulation`).
