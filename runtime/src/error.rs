@@ -6,53 +6,7 @@
 
 use std::path::PathBuf;
 
-/// FMI status codes as returned by an FMU, in a Rust-friendly form.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Status {
-    /// `fmi2OK`
-    Ok,
-    /// `fmi2Warning`
-    Warning,
-    /// `fmi2Discard`
-    Discard,
-    /// `fmi2Error`
-    Error,
-    /// `fmi2Fatal`
-    Fatal,
-    /// `fmi2Pending`
-    Pending,
-    /// A value outside the enumeration (a broken FMU).
-    Unknown(i32),
-}
-
-impl Status {
-    /// Interprets the raw integer of an `fmi2Status`.
-    pub fn from_raw(raw: i32) -> Self {
-        match raw {
-            0 => Status::Ok,
-            1 => Status::Warning,
-            2 => Status::Discard,
-            3 => Status::Error,
-            4 => Status::Fatal,
-            5 => Status::Pending,
-            other => Status::Unknown(other),
-        }
-    }
-}
-
-impl std::fmt::Display for Status {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            Status::Ok => f.write_str("fmi2OK"),
-            Status::Warning => f.write_str("fmi2Warning"),
-            Status::Discard => f.write_str("fmi2Discard"),
-            Status::Error => f.write_str("fmi2Error"),
-            Status::Fatal => f.write_str("fmi2Fatal"),
-            Status::Pending => f.write_str("fmi2Pending"),
-            Status::Unknown(v) => write!(f, "invalid fmi2Status {v}"),
-        }
-    }
-}
+use trrex_fmi2::types::Fmi2Status;
 
 /// Errors while opening, loading or calling one FMU.
 #[derive(Debug, thiserror::Error)]
@@ -112,14 +66,14 @@ pub enum FmuError {
         log: String,
     },
     /// An FMI call returned a status that is not acceptable for it.
-    #[error("{function} on '{instance}' returned {status}{}", log_suffix(.log))]
+    #[error("{function} on '{instance}' returned {}{}", .status.name(), log_suffix(.log))]
     Call {
         /// The FMI function.
         function: &'static str,
         /// Instance name.
         instance: String,
         /// The status it returned.
-        status: Status,
+        status: Fmi2Status,
         /// Last messages the FMU logged, if any.
         log: String,
     },

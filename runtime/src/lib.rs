@@ -2,4 +2,6 @@
 //! algorithm, CSV results, SVG plots, and the rhai mission engine.
 
 pub mod error;
+pub mod fmi;
 pub mod master;
+pub mod script;

@@ -1,0 +1,158 @@
+//! Loading an FMU's shared library and resolving all 34 FMI 2.0 co-simulation functions.
+//!
+//! Like FMPy, every symbol is required whatever the capability flags say: an FMU that lacks
+//! one (even `fmi2GetDirectionalDerivative` with `providesDirectionalDerivative="false"`) is
+//! refused at load time with an error naming the symbol, not when the call is first needed.
+//!
+//! [`Fmi2Api`] holds raw function pointers (public, so conformance tests can make deliberately
+//! illegal calls) together with the [`libloading::Library`] they point into: the library is
+//! unloaded (`dlclose`) only when the `Fmi2Api` is dropped, so the pointers cannot dangle while
+//! it is alive. Safe use goes through [`crate::fmi::instance::Instance`].
+
+use std::path::{Path, PathBuf};
+
+use trrex_fmi2::types::*;
+
+use crate::error::FmuError;
+
+macro_rules! fmi2_api {
+    ($($field:ident : $ty:ident = $sym:literal),* $(,)?) => {
+        /// The 34 functions of an FMI 2.0 co-simulation binary, as raw C function pointers.
+        ///
+        /// Calling them is `unsafe`: the caller must respect the FMI calling sequence and pass
+        /// valid pointers. The pointers stay valid as long as this value lives.
+        pub struct Fmi2Api {
+            $(
+                #[doc = concat!("`", $sym, "`")]
+                pub $field: $ty,
+            )*
+            path: PathBuf,
+            // Declared last: dropped (dlclose) after everything else.
+            _library: libloading::Library,
+        }
+
+        impl Fmi2Api {
+            fn resolve(library: libloading::Library, path: &Path) -> Result<Self, FmuError> {
+                // SAFETY: each symbol is read as the function-pointer type its name has in
+                // fmi2FunctionTypes.h (the aliases of `trrex_fmi2::types`); the pointers are
+                // kept together with `library`, which outlives them.
+                unsafe {
+                    Ok(Self {
+                        $( $field: *library.get::<$ty>($sym).map_err(|_| FmuError::MissingSymbol {
+                            path: path.to_path_buf(),
+                            symbol: $sym.to_string(),
+                        })?, )*
+                        path: path.to_path_buf(),
+                        _library: library,
+                    })
+                }
+            }
+        }
+    };
+}
+
+fmi2_api! {
+    get_types_platform: Fmi2GetTypesPlatform = "fmi2GetTypesPlatform",
+    get_version: Fmi2GetVersion = "fmi2GetVersion",
+    set_debug_logging: Fmi2SetDebugLogging = "fmi2SetDebugLogging",
+    instantiate: Fmi2Instantiate = "fmi2Instantiate",
+    free_instance: Fmi2FreeInstance = "fmi2FreeInstance",
+    setup_experiment: Fmi2SetupExperiment = "fmi2SetupExperiment",
+    enter_initialization_mode: Fmi2EnterInitializationMode = "fmi2EnterInitializationMode",
+    exit_initialization_mode: Fmi2ExitInitializationMode = "fmi2ExitInitializationMode",
+    terminate: Fmi2Terminate = "fmi2Terminate",
+    reset: Fmi2Reset = "fmi2Reset",
+    get_real: Fmi2GetReal = "fmi2GetReal",
+    get_integer: Fmi2GetInteger = "fmi2GetInteger",
+    get_boolean: Fmi2GetBoolean = "fmi2GetBoolean",
+    get_string: Fmi2GetString = "fmi2GetString",
+    set_real: Fmi2SetReal = "fmi2SetReal",
+    set_integer: Fmi2SetInteger = "fmi2SetInteger",
+    set_boolean: Fmi2SetBoolean = "fmi2SetBoolean",
+    set_string: Fmi2SetString = "fmi2SetString",
+    get_fmu_state: Fmi2GetFMUstate = "fmi2GetFMUstate",
+    set_fmu_state: Fmi2SetFMUstate = "fmi2SetFMUstate",
+    free_fmu_state: Fmi2FreeFMUstate = "fmi2FreeFMUstate",
+    serialized_fmu_state_size: Fmi2SerializedFMUstateSize = "fmi2SerializedFMUstateSize",
+    serialize_fmu_state: Fmi2SerializeFMUstate = "fmi2SerializeFMUstate",
+    de_serialize_fmu_state: Fmi2DeSerializeFMUstate = "fmi2DeSerializeFMUstate",
+    get_directional_derivative: Fmi2GetDirectionalDerivative = "fmi2GetDirectionalDerivative",
+    set_real_input_derivatives: Fmi2SetRealInputDerivatives = "fmi2SetRealInputDerivatives",
+    get_real_output_derivatives: Fmi2GetRealOutputDerivatives = "fmi2GetRealOutputDerivatives",
+    do_step: Fmi2DoStep = "fmi2DoStep",
+    cancel_step: Fmi2CancelStep = "fmi2CancelStep",
+    get_status: Fmi2GetStatus = "fmi2GetStatus",
+    get_real_status: Fmi2GetRealStatus = "fmi2GetRealStatus",
+    get_integer_status: Fmi2GetIntegerStatus = "fmi2GetIntegerStatus",
+    get_boolean_status: Fmi2GetBooleanStatus = "fmi2GetBooleanStatus",
+    get_string_status: Fmi2GetStringStatus = "fmi2GetStringStatus",
+}
+
+impl Fmi2Api {
+    /// Loads the shared library at `path` (`dlopen` with `RTLD_NOW | RTLD_LOCAL`, so
+    /// unresolved dependencies fail here and two FMUs cannot clash on symbol names) and
+    /// resolves the 34 functions.
+    ///
+    /// # Safety
+    /// Loading a library runs its initialisers: `path` must be an FMU binary the user chose
+    /// to run.
+    pub unsafe fn load(path: &Path) -> Result<Self, FmuError> {
+        if !path.is_file() {
+            return Err(FmuError::Load {
+                path: path.to_path_buf(),
+                reason: "no such file in the FMU (is there a binary for this platform?)".into(),
+            });
+        }
+        // SAFETY: forwarded to the caller (see above).
+        let library = unsafe { open(path) }.map_err(|e| FmuError::Load {
+            path: path.to_path_buf(),
+            reason: e.to_string(),
+        })?;
+        Self::resolve(library, path)
+    }
+
+    /// The library this API was loaded from.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// `fmi2GetVersion()` as a Rust string (`"2.0"` for a conforming FMU).
+    pub fn version(&self) -> String {
+        // SAFETY: takes no arguments; returns a static NUL-terminated string or NULL.
+        unsafe { c_str_or_empty((self.get_version)()) }
+    }
+
+    /// `fmi2GetTypesPlatform()` as a Rust string (`"default"`).
+    pub fn types_platform(&self) -> String {
+        // SAFETY: as for `version`.
+        unsafe { c_str_or_empty((self.get_types_platform)()) }
+    }
+}
+
+#[cfg(unix)]
+unsafe fn open(path: &Path) -> Result<libloading::Library, libloading::Error> {
+    use libloading::os::unix::{Library, RTLD_LOCAL, RTLD_NOW};
+    // SAFETY: forwarded from `Fmi2Api::load`.
+    unsafe { Library::open(Some(path), RTLD_NOW | RTLD_LOCAL) }.map(Into::into)
+}
+
+#[cfg(not(unix))]
+unsafe fn open(path: &Path) -> Result<libloading::Library, libloading::Error> {
+    // SAFETY: forwarded from `Fmi2Api::load`.
+    unsafe { libloading::Library::new(path) }
+}
+
+/// Copies a C string returned by an FMU; NULL becomes empty.
+///
+/// # Safety
+/// `p` must be NULL or point to a NUL-terminated string valid for the duration of the call.
+pub(crate) unsafe fn c_str_or_empty(p: *const std::ffi::c_char) -> String {
+    if p.is_null() {
+        String::new()
+    } else {
+        // SAFETY: non-NULL and NUL-terminated by the caller's contract.
+        unsafe { std::ffi::CStr::from_ptr(p) }
+            .to_string_lossy()
+            .into_owned()
+    }
+}
