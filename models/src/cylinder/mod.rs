@@ -18,6 +18,7 @@
 //! - `sim` — the driver combining formulation, actuators, controller and monitors.
 
 pub mod geometry;
+pub mod noslip;
 pub mod sim;
 
 use serde::{Deserialize, Serialize};
