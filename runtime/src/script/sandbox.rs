@@ -1,0 +1,134 @@
+//! The sandboxed rhai engine mission scripts run in.
+//!
+//! Built from `Engine::new_raw()` with only the packages a mission needs (arithmetic, logic,
+//! maths, strings, arrays, maps, iteration). rhai itself has no file or process access; module
+//! imports are switched off (`set_max_modules(0)`) and `eval` is disabled, so a script can only
+//! reach the simulation through `sim`. Every callback is bounded in operations, call depth,
+//! expression depth, data sizes and wall time, so a runaway script ends with an error instead
+//! of hanging the run.
+
+use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use rhai::packages::{
+    BasicArrayPackage, BasicMapPackage, BasicMathPackage, CorePackage, LogicPackage,
+    MoreStringPackage, Package,
+};
+use rhai::{Dynamic, Engine, OptimizationLevel};
+
+use super::api::{self, SimHandle};
+
+/// Resource limits of one script callback (`init`, `on_step` or `finish`).
+#[derive(Clone, Debug)]
+pub struct Limits {
+    /// rhai operations per callback (a loop iteration is a few).
+    pub max_operations: u64,
+    /// Wall time per callback.
+    pub max_wall_time: Duration,
+    /// Nesting of function calls.
+    pub max_call_levels: usize,
+    /// Expression nesting at global level and inside functions.
+    pub max_expr_depth: (usize, usize),
+    /// Bytes in one string.
+    pub max_string_size: usize,
+    /// Elements in one array.
+    pub max_array_size: usize,
+    /// Properties in one object map.
+    pub max_map_size: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Self {
+            max_operations: 5_000_000,
+            max_wall_time: Duration::from_secs(2),
+            max_call_levels: 32,
+            max_expr_depth: (64, 64),
+            max_string_size: 64 * 1024,
+            max_array_size: 100_000,
+            max_map_size: 10_000,
+        }
+    }
+}
+
+/// How often (in operations) the wall clock is read: reading it every operation would cost
+/// more than the operation itself.
+const CLOCK_EVERY: u64 = 1024;
+
+/// Deadline of the running callback, shared with the engine's progress hook.
+#[derive(Clone)]
+pub struct Watchdog {
+    epoch: Instant,
+    /// Nanoseconds since `epoch` when the running callback must end (`u64::MAX`: none).
+    deadline_ns: Arc<AtomicU64>,
+    limit: Duration,
+}
+
+impl Watchdog {
+    fn new(limit: Duration) -> Self {
+        Self {
+            epoch: Instant::now(),
+            deadline_ns: Arc::new(AtomicU64::new(u64::MAX)),
+            limit,
+        }
+    }
+
+    /// Starts the clock for one callback.
+    pub fn arm(&self) {
+        let end = self.epoch.elapsed() + self.limit;
+        self.deadline_ns.store(
+            end.as_nanos().min(u64::MAX as u128) as u64,
+            Ordering::Relaxed,
+        );
+    }
+
+    fn expired(&self) -> bool {
+        self.epoch.elapsed().as_nanos() as u64 > self.deadline_ns.load(Ordering::Relaxed)
+    }
+}
+
+/// A sandboxed engine wired to `handle` (for `print`/`debug`) and its watchdog.
+pub fn engine(limits: &Limits, handle: &SimHandle) -> (Engine, Watchdog) {
+    let mut engine = Engine::new_raw();
+    for pkg in [
+        CorePackage::new().as_shared_module(),
+        LogicPackage::new().as_shared_module(),
+        BasicMathPackage::new().as_shared_module(),
+        MoreStringPackage::new().as_shared_module(),
+        BasicArrayPackage::new().as_shared_module(),
+        BasicMapPackage::new().as_shared_module(),
+    ] {
+        engine.register_global_module(pkg);
+    }
+    engine
+        .set_optimization_level(OptimizationLevel::Simple)
+        .set_strict_variables(true)
+        .set_fail_on_invalid_map_property(true)
+        .set_max_modules(0)
+        .set_max_operations(limits.max_operations)
+        .set_max_call_levels(limits.max_call_levels)
+        .set_max_expr_depths(limits.max_expr_depth.0, limits.max_expr_depth.1)
+        .set_max_string_size(limits.max_string_size)
+        .set_max_array_size(limits.max_array_size)
+        .set_max_map_size(limits.max_map_size);
+    engine.disable_symbol("eval");
+
+    let watchdog = Watchdog::new(limits.max_wall_time);
+    let dog = watchdog.clone();
+    engine.on_progress(move |ops| {
+        (ops % CLOCK_EVERY == 0 && dog.expired()).then(|| {
+            Dynamic::from(format!(
+                "wall-time limit of {:?} per callback exceeded (endless loop?)",
+                dog.limit
+            ))
+        })
+    });
+    let out = handle.clone();
+    engine.on_print(move |s| out.lock().log(s));
+    let out = handle.clone();
+    engine.on_debug(move |s, _src, pos| out.lock().log(&format!("[{pos}] {s}")));
+
+    api::register(&mut engine);
+    (engine, watchdog)
+}
