@@ -4,4 +4,5 @@
 pub mod error;
 pub mod fmi;
 pub mod master;
+pub mod results;
 pub mod script;
