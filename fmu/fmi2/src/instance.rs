@@ -1,0 +1,816 @@
+//! One FMU instance: the FMI 2.0 co-simulation state machine (§4.2.4), the checks every call
+//! goes through, and the glue to the model. Safe Rust: [`crate::exports`] turns the C
+//! pointers into slices and strings before calling in here.
+//!
+//! Which function may be called in which state follows the masks of the Modelica Reference
+//! FMUs' `fmi2Functions.c` ([`mask`]). A call refused for its state, or for a bad argument
+//! (unknown value reference, NaN, out of range, h ≤ 0, ...), returns `fmi2Error` with a logged
+//! message and changes nothing: the instance stays in its state and can go on. Only a model
+//! failure or a caught panic moves the instance into the `Error` state, from which
+//! `fmi2Reset` recovers.
+
+use crate::logger::{Category, Logger};
+use crate::model::{FmuModel, StepOutcome};
+use crate::resources::parse_resource_location;
+use crate::types::{fmi2CallbackFunctions, Fmi2Status, Fmi2StatusKind};
+use crate::variable::{SetPhase, VarType, Variable};
+use std::collections::HashMap;
+use std::ffi::CString;
+use std::path::PathBuf;
+
+/// States of the co-simulation state machine (no asynchronous stepping, so no
+/// `StepInProgress` is ever entered; the bit exists so the masks read like the standard).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum State {
+    /// After `fmi2Instantiate` or `fmi2Reset`.
+    Instantiated = 1,
+    /// Between `fmi2EnterInitializationMode` and `fmi2ExitInitializationMode`.
+    InitializationMode = 1 << 1,
+    /// Initialized; ready for `fmi2DoStep` (slaveInitialized / stepComplete).
+    StepComplete = 1 << 2,
+    /// An asynchronous step runs (never entered here).
+    StepInProgress = 1 << 3,
+    /// A step returned `fmi2Discard`.
+    StepFailed = 1 << 4,
+    /// A step was cancelled (never entered here).
+    StepCanceled = 1 << 5,
+    /// After `fmi2Terminate`.
+    Terminated = 1 << 6,
+    /// A call returned `fmi2Error` for a model failure.
+    Error = 1 << 7,
+    /// A call returned `fmi2Fatal`.
+    Fatal = 1 << 8,
+}
+
+impl State {
+    fn from_code(code: u16) -> Option<Self> {
+        [
+            Self::Instantiated,
+            Self::InitializationMode,
+            Self::StepComplete,
+            Self::StepInProgress,
+            Self::StepFailed,
+            Self::StepCanceled,
+            Self::Terminated,
+            Self::Error,
+            Self::Fatal,
+        ]
+        .into_iter()
+        .find(|s| *s as u16 == code)
+    }
+}
+
+/// Allowed-state masks per function (bit set = allowed).
+pub mod mask {
+    use super::State::*;
+
+    const fn m(states: &[super::State]) -> u16 {
+        let mut bits = 0;
+        let mut i = 0;
+        while i < states.len() {
+            bits |= states[i] as u16;
+            i += 1;
+        }
+        bits
+    }
+
+    /// `fmi2SetDebugLogging`.
+    pub const SET_DEBUG_LOGGING: u16 = m(&[
+        Instantiated,
+        InitializationMode,
+        StepComplete,
+        StepInProgress,
+        StepFailed,
+        StepCanceled,
+        Terminated,
+        Error,
+    ]);
+    /// `fmi2Reset`, FMU-state functions.
+    pub const ANY_BUT_FATAL: u16 = m(&[
+        Instantiated,
+        InitializationMode,
+        StepComplete,
+        StepFailed,
+        StepCanceled,
+        Terminated,
+        Error,
+    ]);
+    /// `fmi2SetupExperiment`, `fmi2EnterInitializationMode`.
+    pub const INSTANTIATED: u16 = m(&[Instantiated]);
+    /// `fmi2ExitInitializationMode`.
+    pub const INITIALIZATION: u16 = m(&[InitializationMode]);
+    /// `fmi2Terminate`.
+    pub const TERMINATE: u16 = m(&[StepComplete, StepFailed, StepCanceled]);
+    /// `fmi2Get*`, `fmi2GetDirectionalDerivative`.
+    pub const GET: u16 = m(&[
+        InitializationMode,
+        StepComplete,
+        StepFailed,
+        StepCanceled,
+        Terminated,
+        Error,
+    ]);
+    /// `fmi2Set*`.
+    pub const SET: u16 = m(&[Instantiated, InitializationMode, StepComplete]);
+    /// `fmi2SetRealInputDerivatives`.
+    pub const SET_INPUT_DERIVATIVES: u16 = m(&[Instantiated, InitializationMode, StepComplete]);
+    /// `fmi2GetRealOutputDerivatives`.
+    pub const GET_OUTPUT_DERIVATIVES: u16 =
+        m(&[StepComplete, StepFailed, StepCanceled, Terminated, Error]);
+    /// `fmi2DoStep`.
+    pub const DO_STEP: u16 = m(&[StepComplete]);
+    /// `fmi2CancelStep`.
+    pub const CANCEL_STEP: u16 = m(&[StepInProgress]);
+    /// `fmi2Get*Status`.
+    pub const STATUS: u16 = m(&[StepComplete, StepInProgress, StepFailed, Terminated]);
+}
+
+/// Relative tolerance for comparing communication points with the instance's time.
+pub const TIME_TOLERANCE: f64 = 1e-9;
+
+/// The tolerance, s, for comparing times near `t`.
+fn time_eps(t: f64) -> f64 {
+    TIME_TOLERANCE * t.abs().max(1.0)
+}
+
+/// A saved FMU state (`fmi2FMUstate` points at one of these).
+#[derive(Clone)]
+pub struct SavedState<M> {
+    tag: u64,
+    model: M,
+    clock: Clock,
+}
+
+/// Everything besides the model that a saved state restores.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Clock {
+    state: State,
+    time: f64,
+    start_time: f64,
+    stop_time: Option<f64>,
+    terminated: bool,
+    last_successful_time: f64,
+}
+
+impl Clock {
+    fn fresh() -> Self {
+        Self {
+            state: State::Instantiated,
+            time: 0.0,
+            start_time: 0.0,
+            stop_time: None,
+            terminated: false,
+            last_successful_time: 0.0,
+        }
+    }
+}
+
+/// One instance of model `M`.
+pub struct Instance<M: FmuModel> {
+    logger: Logger,
+    guid: String,
+    resources: Option<PathBuf>,
+    model: M,
+    clock: Clock,
+    index: HashMap<u32, usize>,
+    /// Strings handed out by the last `fmi2GetString` (valid until the next call).
+    strings: Vec<CString>,
+}
+
+/// Tag stored in saved states so a state from another model type is refused.
+fn type_tag(guid: &str) -> u64 {
+    guid.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
+        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+    })
+}
+
+const SERIAL_MAGIC: &[u8; 8] = b"TRRXFS01";
+
+impl<M: FmuModel> Instance<M> {
+    /// `fmi2Instantiate` after the pointer checks: validates the instance name, interface
+    /// type and GUID (errors are logged through `callbacks` and returned).
+    pub fn new(
+        name: Option<&str>,
+        co_simulation: bool,
+        guid: Option<&str>,
+        resource_location: Option<&str>,
+        callbacks: fmi2CallbackFunctions,
+        logging_on: bool,
+    ) -> Result<Self, String> {
+        let logger = Logger::new(callbacks, name.unwrap_or(""), logging_on);
+        let fail = |msg: String| {
+            logger.log(Fmi2Status::ERROR, &format!("fmi2Instantiate: {msg}"));
+            msg
+        };
+        let Some(_) = name.filter(|n| !n.is_empty()) else {
+            return Err(fail("the instance name is NULL or empty".into()));
+        };
+        if !co_simulation {
+            return Err(fail(format!(
+                "`{}` supports co-simulation only, not model exchange",
+                M::INFO.model_identifier
+            )));
+        }
+        let want = crate::xml::guid::<M>();
+        if guid != Some(want.as_str()) {
+            return Err(fail(format!(
+                "GUID {guid:?} does not match this binary's {want} (modelDescription.xml from \
+                 another build?)"
+            )));
+        }
+        let resources = match parse_resource_location(resource_location) {
+            Ok(r) => r,
+            Err(e) => {
+                logger.log(
+                    Fmi2Status::WARNING,
+                    &format!("fmi2Instantiate: {e}; resources are unavailable"),
+                );
+                None
+            }
+        };
+        let model = M::instantiate(resources.as_deref()).map_err(fail)?;
+        let index = M::variables()
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (v.vr, i))
+            .collect();
+        Ok(Self {
+            logger,
+            guid: want,
+            resources,
+            model,
+            clock: Clock::fresh(),
+            index,
+            strings: Vec::new(),
+        })
+    }
+
+    /// The current state.
+    pub fn state(&self) -> State {
+        self.clock.state
+    }
+
+    /// The model (for tests and benchmarks).
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    /// The logger.
+    pub fn logger(&self) -> &Logger {
+        &self.logger
+    }
+
+    /// Logs `message` with `status` and returns `status`.
+    pub fn fail(&self, status: Fmi2Status, function: &str, message: &str) -> Fmi2Status {
+        self.logger.log(status, &format!("{function}: {message}"));
+        status
+    }
+
+    /// Checks that `function` may be called now; logs the refusal.
+    pub fn allowed(&self, function: &str, mask: u16) -> Result<(), Fmi2Status> {
+        if self.logger.enabled(Category::All) {
+            self.logger
+                .log_in(Category::All, Fmi2Status::OK, &format!("{function} called"));
+        }
+        if mask & self.clock.state as u16 != 0 {
+            Ok(())
+        } else {
+            Err(self.fail(
+                Fmi2Status::ERROR,
+                function,
+                &format!("not allowed in state {:?}", self.clock.state),
+            ))
+        }
+    }
+
+    /// Moves to the `Error` state after a model failure or panic.
+    pub fn enter_error(&mut self, function: &str, message: &str) -> Fmi2Status {
+        self.clock.state = State::Error;
+        self.fail(Fmi2Status::ERROR, function, message)
+    }
+
+    /// `fmi2SetDebugLogging`.
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Fmi2Status {
+        const F: &str = "fmi2SetDebugLogging";
+        if let Err(s) = self.allowed(F, mask::SET_DEBUG_LOGGING) {
+            return s;
+        }
+        match self.logger.set_debug_logging(on, categories) {
+            Ok(()) => Fmi2Status::OK,
+            Err(e) => self.fail(Fmi2Status::ERROR, F, &e),
+        }
+    }
+
+    /// `fmi2SetupExperiment` (the tolerance is not used: the model keeps its own accuracy).
+    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Fmi2Status {
+        const F: &str = "fmi2SetupExperiment";
+        if let Err(s) = self.allowed(F, mask::INSTANTIATED) {
+            return s;
+        }
+        if !start.is_finite() {
+            return self.fail(
+                Fmi2Status::ERROR,
+                F,
+                &format!("startTime {start} is not finite"),
+            );
+        }
+        if let Some(stop) = stop {
+            if stop.is_nan() || stop < start {
+                return self.fail(
+                    Fmi2Status::ERROR,
+                    F,
+                    &format!("stopTime {stop} is before startTime {start}"),
+                );
+            }
+        }
+        self.clock.start_time = start;
+        self.clock.time = start;
+        self.clock.last_successful_time = start;
+        self.clock.stop_time = stop;
+        Fmi2Status::OK
+    }
+
+    /// `fmi2EnterInitializationMode`.
+    pub fn enter_initialization_mode(&mut self) -> Fmi2Status {
+        const F: &str = "fmi2EnterInitializationMode";
+        if let Err(s) = self.allowed(F, mask::INSTANTIATED) {
+            return s;
+        }
+        match self.model.enter_initialization(self.clock.start_time) {
+            Ok(()) => {
+                self.clock.state = State::InitializationMode;
+                Fmi2Status::OK
+            }
+            Err(e) => self.fail(Fmi2Status::ERROR, F, &e),
+        }
+    }
+
+    /// `fmi2ExitInitializationMode`. A model that rejects its parameters leaves the instance
+    /// in Initialization Mode, so the importer can correct them and try again.
+    pub fn exit_initialization_mode(&mut self) -> Fmi2Status {
+        const F: &str = "fmi2ExitInitializationMode";
+        if let Err(s) = self.allowed(F, mask::INITIALIZATION) {
+            return s;
+        }
+        match self.model.exit_initialization() {
+            Ok(()) => {
+                self.clock.state = State::StepComplete;
+                self.logger.log_in(
+                    Category::Events,
+                    Fmi2Status::OK,
+                    &format!("initialized at t = {} s", self.clock.time),
+                );
+                Fmi2Status::OK
+            }
+            Err(e) => self.fail(Fmi2Status::ERROR, F, &e),
+        }
+    }
+
+    /// `fmi2Terminate`.
+    pub fn terminate(&mut self) -> Fmi2Status {
+        if let Err(s) = self.allowed("fmi2Terminate", mask::TERMINATE) {
+            return s;
+        }
+        self.clock.state = State::Terminated;
+        Fmi2Status::OK
+    }
+
+    /// `fmi2Reset`: back to a freshly instantiated model with default values.
+    pub fn reset(&mut self) -> Fmi2Status {
+        const F: &str = "fmi2Reset";
+        if let Err(s) = self.allowed(F, mask::ANY_BUT_FATAL) {
+            return s;
+        }
+        match M::instantiate(self.resources.as_deref()) {
+            Ok(model) => {
+                self.model = model;
+                self.clock = Clock::fresh();
+                self.strings.clear();
+                Fmi2Status::OK
+            }
+            Err(e) => self.enter_error(F, &e),
+        }
+    }
+
+    /// The variable with value reference `vr` if it has type `ty`.
+    fn variable(
+        &self,
+        function: &str,
+        vr: u32,
+        ty: VarType,
+    ) -> Result<&'static Variable, Fmi2Status> {
+        let Some(&i) = self.index.get(&vr) else {
+            return Err(self.fail(
+                Fmi2Status::ERROR,
+                function,
+                &format!("unknown value reference {vr}"),
+            ));
+        };
+        let var = &M::variables()[i];
+        if var.ty != ty {
+            return Err(self.fail(
+                Fmi2Status::ERROR,
+                function,
+                &format!(
+                    "`{}` (vr {vr}) is a {:?} variable, not {ty:?}",
+                    var.name, var.ty
+                ),
+            ));
+        }
+        Ok(var)
+    }
+
+    /// Reads values of type `ty` for every `vr` into `out` (same length).
+    pub fn get<T>(
+        &mut self,
+        function: &str,
+        ty: VarType,
+        vrs: &[u32],
+        out: &mut [T],
+        read: impl Fn(&M, &Variable) -> Result<T, String>,
+    ) -> Fmi2Status {
+        if let Err(s) = self.allowed(function, mask::GET) {
+            return s;
+        }
+        for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
+            let var = match self.variable(function, *vr, ty) {
+                Ok(v) => v,
+                Err(s) => return s,
+            };
+            match read(&self.model, var) {
+                Ok(value) => *slot = value,
+                Err(e) => return self.fail(Fmi2Status::ERROR, function, &e),
+            }
+        }
+        Fmi2Status::OK
+    }
+
+    /// `fmi2GetString`: the returned pointers stay valid until the next call on this
+    /// instance that gets strings, or until it is freed or reset.
+    pub fn get_strings(&mut self, vrs: &[u32]) -> Result<&[CString], Fmi2Status> {
+        const F: &str = "fmi2GetString";
+        let mut fresh = Vec::with_capacity(vrs.len());
+        let status = {
+            let mut texts = vec![String::new(); vrs.len()];
+            let s = self.get(F, VarType::String, vrs, &mut texts, M::get_string);
+            fresh.extend(texts.iter().map(|t| crate::logger::to_cstring(t)));
+            s
+        };
+        if status != Fmi2Status::OK {
+            return Err(status);
+        }
+        self.strings = fresh;
+        Ok(&self.strings)
+    }
+
+    /// The phase deciding which variables may be set now.
+    fn set_phase(&self) -> SetPhase {
+        match self.clock.state {
+            State::Instantiated => SetPhase::Instantiated,
+            State::InitializationMode => SetPhase::Initialization,
+            _ => SetPhase::Stepping,
+        }
+    }
+
+    /// Checks one value before anything is written: known vr of type `ty`, settable in this
+    /// state, finite and within min/max where numeric.
+    fn check_set(
+        &self,
+        function: &str,
+        vr: u32,
+        ty: VarType,
+        numeric: Option<f64>,
+    ) -> Result<&'static Variable, Fmi2Status> {
+        let var = self.variable(function, vr, ty)?;
+        let phase = self.set_phase();
+        if !var.settable_in(phase) {
+            return Err(self.fail(
+                Fmi2Status::ERROR,
+                function,
+                &format!(
+                    "`{}` ({:?}, {:?}) cannot be set in state {:?}",
+                    var.name, var.causality, var.variability, self.clock.state
+                ),
+            ));
+        }
+        if let Some(x) = numeric {
+            if !x.is_finite() {
+                return Err(self.fail(
+                    Fmi2Status::ERROR,
+                    function,
+                    &format!("`{}` = {x} is not a finite number", var.name),
+                ));
+            }
+            let below = var.min.is_some_and(|m| x < m);
+            let above = var.max.is_some_and(|m| x > m);
+            if below || above {
+                return Err(self.fail(
+                    Fmi2Status::ERROR,
+                    function,
+                    &format!(
+                        "`{}` = {x} is outside [{}, {}]",
+                        var.name,
+                        var.min.unwrap_or(f64::NEG_INFINITY),
+                        var.max.unwrap_or(f64::INFINITY)
+                    ),
+                ));
+            }
+        }
+        Ok(var)
+    }
+
+    /// Writes values: every value is checked first, so a rejected call writes nothing.
+    pub fn set<T: Copy>(
+        &mut self,
+        function: &str,
+        ty: VarType,
+        vrs: &[u32],
+        values: &[T],
+        numeric: impl Fn(&T) -> Option<f64>,
+        write: impl Fn(&mut M, &Variable, T) -> Result<(), String>,
+    ) -> Fmi2Status {
+        if let Err(s) = self.allowed(function, mask::SET) {
+            return s;
+        }
+        let mut checked = Vec::with_capacity(vrs.len());
+        for (vr, value) in vrs.iter().zip(values) {
+            match self.check_set(function, *vr, ty, numeric(value)) {
+                Ok(var) => checked.push((var, *value)),
+                Err(s) => return s,
+            }
+        }
+        for (var, value) in checked {
+            if let Err(e) = write(&mut self.model, var, value) {
+                return self.fail(Fmi2Status::ERROR, function, &e);
+            }
+        }
+        Fmi2Status::OK
+    }
+
+    /// `fmi2SetString` (values already copied into Rust strings).
+    pub fn set_strings(&mut self, vrs: &[u32], values: &[String]) -> Fmi2Status {
+        const F: &str = "fmi2SetString";
+        if let Err(s) = self.allowed(F, mask::SET) {
+            return s;
+        }
+        for vr in vrs {
+            if let Err(s) = self.check_set(F, *vr, VarType::String, None) {
+                return s;
+            }
+        }
+        for (vr, value) in vrs.iter().zip(values) {
+            let var = &M::variables()[self.index[vr]];
+            if let Err(e) = self.model.set_string(var, value) {
+                return self.fail(Fmi2Status::ERROR, F, &e);
+            }
+        }
+        Fmi2Status::OK
+    }
+
+    /// `fmi2DoStep`.
+    pub fn do_step(&mut self, tc: f64, h: f64) -> Fmi2Status {
+        const F: &str = "fmi2DoStep";
+        if let Err(s) = self.allowed(F, mask::DO_STEP) {
+            return s;
+        }
+        if let Err(msg) = self.check_step(tc, h) {
+            return self.fail(Fmi2Status::ERROR, F, &msg);
+        }
+        match self.model.do_step(tc, h) {
+            StepOutcome::Complete => {
+                self.clock.time = tc + h;
+                self.clock.last_successful_time = self.clock.time;
+                Fmi2Status::OK
+            }
+            StepOutcome::Terminate { message } => {
+                self.clock.time = tc + h;
+                self.clock.last_successful_time = self.clock.time;
+                self.clock.terminated = true;
+                self.clock.state = State::StepFailed;
+                self.fail(
+                    Fmi2Status::DISCARD,
+                    F,
+                    &format!("model asks to terminate: {message}"),
+                )
+            }
+            StepOutcome::Discard {
+                last_successful_time,
+                message,
+            } => {
+                self.clock.time = last_successful_time;
+                self.clock.last_successful_time = last_successful_time;
+                self.clock.state = State::StepFailed;
+                self.fail(
+                    Fmi2Status::DISCARD,
+                    F,
+                    &format!("step discarded at t = {last_successful_time} s: {message}"),
+                )
+            }
+            StepOutcome::Error(message) => self.enter_error(F, &message),
+        }
+    }
+
+    /// The argument checks of `fmi2DoStep`.
+    fn check_step(&self, tc: f64, h: f64) -> Result<(), String> {
+        let now = self.clock.time;
+        if !(h > 0.0 && h.is_finite()) {
+            return Err(format!(
+                "communicationStepSize {h} must be positive and finite"
+            ));
+        }
+        if !tc.is_finite() || (tc - now).abs() > time_eps(now) {
+            return Err(format!(
+                "currentCommunicationPoint {tc} s is not the current time {now} s"
+            ));
+        }
+        if let Some(stop) = self.clock.stop_time {
+            if tc + h > stop + time_eps(stop) {
+                return Err(format!(
+                    "the step to {} s goes past the stop time {stop} s",
+                    tc + h
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// `fmi2CancelStep`: there is never an asynchronous step to cancel.
+    pub fn cancel_step(&mut self) -> Fmi2Status {
+        match self.allowed("fmi2CancelStep", mask::CANCEL_STEP) {
+            Ok(()) => Fmi2Status::OK,
+            Err(s) => s,
+        }
+    }
+
+    /// Common part of the `fmi2Get*Status` functions.
+    fn status_query<T>(
+        &self,
+        function: &str,
+        kind: Fmi2StatusKind,
+        answer: impl FnOnce(&Clock, Fmi2StatusKind) -> Option<T>,
+    ) -> Result<T, Fmi2Status> {
+        self.allowed(function, mask::STATUS)?;
+        answer(&self.clock, kind).ok_or_else(|| {
+            self.fail(
+                Fmi2Status::DISCARD,
+                function,
+                &format!(
+                    "status kind {} is not available (no asynchronous steps)",
+                    kind.0
+                ),
+            )
+        })
+    }
+
+    /// `fmi2GetStatus`: nothing to report without asynchronous steps.
+    pub fn status(&self, kind: Fmi2StatusKind) -> Result<Fmi2Status, Fmi2Status> {
+        self.status_query("fmi2GetStatus", kind, |_, _| None)
+    }
+
+    /// `fmi2GetRealStatus`: `fmi2LastSuccessfulTime`, s.
+    pub fn real_status(&self, kind: Fmi2StatusKind) -> Result<f64, Fmi2Status> {
+        self.status_query("fmi2GetRealStatus", kind, |c, k| {
+            (k == Fmi2StatusKind::LAST_SUCCESSFUL_TIME).then_some(c.last_successful_time)
+        })
+    }
+
+    /// `fmi2GetIntegerStatus`: nothing to report.
+    pub fn integer_status(&self, kind: Fmi2StatusKind) -> Result<i32, Fmi2Status> {
+        self.status_query("fmi2GetIntegerStatus", kind, |_, _| None)
+    }
+
+    /// `fmi2GetBooleanStatus`: `fmi2Terminated`.
+    pub fn boolean_status(&self, kind: Fmi2StatusKind) -> Result<bool, Fmi2Status> {
+        self.status_query("fmi2GetBooleanStatus", kind, |c, k| {
+            (k == Fmi2StatusKind::TERMINATED).then_some(c.terminated)
+        })
+    }
+
+    /// `fmi2GetStringStatus`: nothing to report (no pending step).
+    pub fn string_status(&self, kind: Fmi2StatusKind) -> Result<(), Fmi2Status> {
+        self.status_query("fmi2GetStringStatus", kind, |_, _| None)
+    }
+
+    /// `fmi2GetFMUstate`: a snapshot of model and clock.
+    pub fn save(&self) -> Result<SavedState<M>, Fmi2Status> {
+        self.allowed("fmi2GetFMUstate", mask::ANY_BUT_FATAL)?;
+        Ok(SavedState {
+            tag: type_tag(&self.guid),
+            model: self.model.clone(),
+            clock: self.clock,
+        })
+    }
+
+    /// `fmi2SetFMUstate`.
+    pub fn restore(&mut self, saved: &SavedState<M>) -> Fmi2Status {
+        const F: &str = "fmi2SetFMUstate";
+        if let Err(s) = self.allowed(F, mask::ANY_BUT_FATAL) {
+            return s;
+        }
+        if saved.tag != type_tag(&self.guid) {
+            return self.fail(Fmi2Status::ERROR, F, "the state belongs to another FMU");
+        }
+        self.model = saved.model.clone();
+        self.clock = saved.clock;
+        Fmi2Status::OK
+    }
+
+    /// Checks the state functions may be called now (size, serialize, deserialize, free).
+    pub fn allowed_state_function(&self, function: &str) -> Result<(), Fmi2Status> {
+        self.allowed(function, mask::ANY_BUT_FATAL)
+    }
+
+    /// `fmi2SerializeFMUstate` payload: magic, GUID, clock, model bytes (no pointers).
+    pub fn serialize(&self, saved: &SavedState<M>) -> Result<Vec<u8>, Fmi2Status> {
+        const F: &str = "fmi2SerializeFMUstate";
+        let model = saved
+            .model
+            .serialize()
+            .map_err(|e| self.fail(Fmi2Status::ERROR, F, &e))?;
+        let c = &saved.clock;
+        let mut out = Vec::with_capacity(model.len() + 96);
+        out.extend_from_slice(SERIAL_MAGIC);
+        out.extend_from_slice(&(self.guid.len() as u32).to_le_bytes());
+        out.extend_from_slice(self.guid.as_bytes());
+        out.extend_from_slice(&(c.state as u16).to_le_bytes());
+        for v in [
+            c.time,
+            c.start_time,
+            c.stop_time.unwrap_or(f64::NAN),
+            c.last_successful_time,
+        ] {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+        out.push(u8::from(c.stop_time.is_some()));
+        out.push(u8::from(c.terminated));
+        out.extend_from_slice(&(model.len() as u64).to_le_bytes());
+        out.extend_from_slice(&model);
+        Ok(out)
+    }
+
+    /// `fmi2DeSerializeFMUstate`: the inverse of [`Instance::serialize`], refusing bytes from
+    /// another FMU or a truncated buffer.
+    pub fn deserialize(&self, bytes: &[u8]) -> Result<SavedState<M>, Fmi2Status> {
+        const F: &str = "fmi2DeSerializeFMUstate";
+        self.parse_serialized(bytes)
+            .map_err(|e| self.fail(Fmi2Status::ERROR, F, &e))
+    }
+
+    fn parse_serialized(&self, bytes: &[u8]) -> Result<SavedState<M>, String> {
+        let mut r = Reader { bytes, at: 0 };
+        if r.take(8)? != SERIAL_MAGIC {
+            return Err("not a serialized TRREx FMU state".into());
+        }
+        let guid_len = u32::from_le_bytes(r.array()?) as usize;
+        if r.take(guid_len)? != self.guid.as_bytes() {
+            return Err("the serialized state belongs to another FMU (GUID differs)".into());
+        }
+        let state = State::from_code(u16::from_le_bytes(r.array()?))
+            .ok_or("bad state code in serialized state")?;
+        let mut reals = [0.0; 4];
+        for v in &mut reals {
+            *v = f64::from_le_bytes(r.array()?);
+        }
+        let [stop_defined, terminated] = r.array::<2>()?;
+        let len = u64::from_le_bytes(r.array()?) as usize;
+        let model = M::deserialize(r.take(len)?)?;
+        if r.at != bytes.len() {
+            return Err(format!(
+                "{} trailing bytes after the state",
+                bytes.len() - r.at
+            ));
+        }
+        Ok(SavedState {
+            tag: type_tag(&self.guid),
+            model,
+            clock: Clock {
+                state,
+                time: reals[0],
+                start_time: reals[1],
+                stop_time: (stop_defined != 0).then_some(reals[2]),
+                terminated: terminated != 0,
+                last_successful_time: reals[3],
+            },
+        })
+    }
+}
+
+/// A bounds-checked cursor over serialized bytes.
+struct Reader<'a> {
+    bytes: &'a [u8],
+    at: usize,
+}
+
+impl<'a> Reader<'a> {
+    fn take(&mut self, n: usize) -> Result<&'a [u8], String> {
+        let end = self.at.checked_add(n).filter(|&e| e <= self.bytes.len());
+        let end = end.ok_or("serialized state is truncated")?;
+        let s = &self.bytes[self.at..end];
+        self.at = end;
+        Ok(s)
+    }
+
+    fn array<const N: usize>(&mut self) -> Result<[u8; N], String> {
+        Ok(self.take(N)?.try_into().expect("take returned N bytes"))
+    }
+}
