@@ -18,6 +18,7 @@ use nalgebra::SVector;
 
 pub mod dopri5;
 pub mod fixed;
+mod locate;
 
 pub use dopri5::{Dopri5, Dopri5Options};
 pub use fixed::FixedStep;
@@ -83,6 +84,9 @@ pub enum IntegrationError {
     /// More than the allowed number of steps in one `advance` call.
     #[error("too many steps ({steps}) before t = {t} s")]
     TooManySteps { t: f64, steps: usize },
+    /// Invalid options or arguments (the message names the offending one).
+    #[error("invalid integrator input: {0}")]
+    BadInput(String),
 }
 
 /// Work counters, for benchmarks and diagnostics.
