@@ -56,6 +56,8 @@ const ON_STEP: &str = "on_step";
 /// The optional start and end functions.
 const INIT: &str = "init";
 const FINISH: &str = "finish";
+/// The optional parameter list (no argument, returns a map).
+const PARAMETERS: &str = "parameters";
 
 /// A compiled mission script, ready to supervise a run.
 pub struct Mission {
@@ -128,6 +130,51 @@ impl Mission {
     /// (the master's resolver only says that it does not).
     pub fn set_variable_names(&mut self, names: impl IntoIterator<Item = String>) {
         self.handle.lock().known_names = names.into_iter().collect();
+    }
+
+    /// The FMU parameters the script asks for: its optional `fn parameters()` returns an object
+    /// map `#{ name: value }`, applied by the caller before the FMU initializes (parameters
+    /// cannot change once the run has started). Values come back as text for
+    /// `Master::set_value`, floats in shortest round-trip form.
+    pub fn parameters(&mut self) -> Result<Vec<(String, String)>, MasterError> {
+        if !self
+            .ast
+            .iter_functions()
+            .any(|f| f.name == PARAMETERS && f.params.is_empty())
+        {
+            return Ok(Vec::new());
+        }
+        self.watchdog.arm();
+        let map = self
+            .engine
+            .call_fn_with_options::<Map>(
+                CallFnOptions::new().eval_ast(false),
+                &mut Scope::new(),
+                &self.ast,
+                PARAMETERS,
+                (),
+            )
+            .map_err(|e| {
+                let here = diagnostics::fn_definition(&self.source, PARAMETERS);
+                let msg = diagnostics::eval_error(&self.file, "parameters()", &e, here);
+                MasterError::Supervisor(msg)
+            })?;
+        map.into_iter()
+            .map(|(name, value)| {
+                let text = if let Ok(x) = value.as_float() {
+                    format!("{x:?}")
+                } else if value.is_int() || value.is_bool() || value.is_string() {
+                    value.to_string()
+                } else {
+                    return Err(MasterError::Supervisor(format!(
+                        "{}: parameters(): '{name}' must be a number, bool or string, not {}",
+                        self.file,
+                        value.type_name()
+                    )));
+                };
+                Ok((name.to_string(), text))
+            })
+            .collect()
     }
 
     /// The script's persistent `this` map (for inspection after a run).

@@ -1,5 +1,7 @@
 //! Mission engine tests against an in-memory simulation (no FMU needed).
 
+use std::collections::HashMap;
+use std::path::Path;
 use std::time::Duration;
 
 use super::*;
@@ -16,20 +18,40 @@ struct MockSim {
 
 impl MockSim {
     fn new() -> Self {
-        let vars = [
+        Self::with(&[
             ("theta", VarType::Real, Dynamic::from_float(0.0)),
             ("omega", VarType::Real, Dynamic::from_float(0.0)),
             ("leg[1].cmd", VarType::Real, Dynamic::from_float(0.0)),
             ("controller", VarType::Integer, Dynamic::from_int(2)),
             ("actuate", VarType::Boolean, Dynamic::from_bool(false)),
             ("label", VarType::String, Dynamic::from("none")),
-        ];
+        ])
+    }
+
+    /// The variables of the cylinder FMU the mission script uses, built-in controller off.
+    fn cylinder() -> Self {
+        let real = |n: &str| (n.to_owned(), VarType::Real, Dynamic::from_float(0.0));
+        let boolean = |n: &str| (n.to_owned(), VarType::Boolean, Dynamic::from_bool(false));
+        let mut vars = vec![real("theta"), real("omega"), real("x")];
+        vars.extend((1..=4).map(|j| real(&format!("leg[{j}].cmd"))));
+        vars.extend(["interference", "slipping", "stalled"].map(boolean));
+        vars.push(("controller".into(), VarType::Integer, Dynamic::from_int(0)));
+        Self {
+            t: 0.0,
+            dt: 0.001,
+            vars,
+            log: Vec::new(),
+            reads: 0,
+        }
+    }
+
+    fn with(vars: &[(&str, VarType, Dynamic)]) -> Self {
         Self {
             t: 0.0,
             dt: 0.01,
             vars: vars
-                .into_iter()
-                .map(|(n, t, v)| (n.to_owned(), t, v))
+                .iter()
+                .map(|(n, t, v)| ((*n).to_owned(), *t, v.clone()))
                 .collect(),
             log: Vec::new(),
             reads: 0,
@@ -286,7 +308,12 @@ fn wrong_value_types_are_errors() {
 
 #[test]
 fn runaway_script_is_stopped_by_the_operation_limit() {
-    let mut m = mission("fn on_step(sim) {\n    let n = 0;\n    loop { n += 1; }\n}\n");
+    let limits = Limits {
+        max_operations: 100_000,
+        ..Limits::default()
+    };
+    let src = "fn on_step(sim) {\n    let n = 0;\n    loop { n += 1; }\n}\n";
+    let mut m = Mission::from_source("test.rhai", src, limits).unwrap();
     let e = run(&mut m, &mut MockSim::new(), 1).unwrap_err().to_string();
     assert!(e.contains("operation limit"), "{e}");
     // rhai reports no position for this limit: the message points at the callback.
@@ -337,4 +364,99 @@ fn print_goes_to_the_master_log() {
     let mut sim = MockSim::new();
     run(&mut m, &mut sim, 1).unwrap();
     assert_eq!(sim.log, vec!["t=0: hello".to_owned()]);
+}
+
+/// The shipped mission script, run on a kinematic stand-in: θ is prescribed (constant speed),
+/// so what is checked is the controller logic, not the physics.
+mod cylinder_script {
+    use super::*;
+    use std::f64::consts::PI;
+
+    fn script() -> Mission {
+        let path = concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../scripts/cylinder_actuated_rolling.rhai"
+        );
+        Mission::from_file(Path::new(path)).unwrap_or_else(|e| panic!("{e}"))
+    }
+
+    /// Runs to `t_end` at constant `omega` from 5 s on; returns (opening order, open spans in
+    /// rad of θ per opening, commands at the end).
+    fn drive(m: &mut Mission, omega: f64, t_end: f64) -> (Vec<usize>, Vec<f64>, Vec<f64>) {
+        let mut sim = MockSim::cylinder();
+        m.start(&mut sim).unwrap();
+        let (mut order, mut spans) = (Vec::new(), Vec::new());
+        let mut opened_at = [f64::NAN; 4];
+        let steps = (t_end / sim.dt).round() as usize;
+        for k in 1..=steps {
+            sim.t = k as f64 * sim.dt;
+            let moving = (sim.t - 5.0).max(0.0);
+            sim.put("theta", Dynamic::from_float(omega * moving));
+            sim.put(
+                "omega",
+                Dynamic::from_float(if moving > 0.0 { omega } else { 0.0 }),
+            );
+            let before: Vec<f64> = (1..=4).map(|j| cmd(&sim, j)).collect();
+            assert_eq!(m.step(&mut sim).unwrap(), Control::Continue);
+            for j in 1..=4 {
+                let (was, now) = (before[j - 1], cmd(&sim, j));
+                let theta = omega * moving;
+                if was == 0.0 && now == 1.0 {
+                    order.push(j);
+                    opened_at[j - 1] = theta;
+                } else if was == 1.0 && now == 0.0 && sim.t < 15.0 {
+                    // (the leg closed by the end of actuation at 15 s has a cut span)
+                    spans.push(theta - opened_at[j - 1]);
+                }
+            }
+        }
+        m.finish(&mut sim).unwrap();
+        let end = (1..=4).map(|j| cmd(&sim, j)).collect();
+        (order, spans, end)
+    }
+
+    fn cmd(sim: &MockSim, j: usize) -> f64 {
+        sim.value(&format!("leg[{j}].cmd")).as_float().unwrap()
+    }
+
+    #[test]
+    fn asks_for_leg_b_on_surface_1_with_the_built_in_controller_off() {
+        let p: HashMap<String, String> = script().parameters().unwrap().into_iter().collect();
+        assert_eq!(p["controller"], "0");
+        assert_eq!(p["lx"], "0.2419");
+        assert_eq!(p["mL"], "1.424");
+        assert_eq!(p["Crr"], "0.0035");
+        assert_eq!(p["mu_s"], "0.5");
+    }
+
+    #[test]
+    fn legs_open_in_rolling_order_with_shrinking_ranges_and_close_for_coasting() {
+        let omega = 2.0 * PI; // half of Ω_L: ranges at half their static size
+        let (order, spans, end) = drive(&mut script(), omega, 16.0);
+        assert!(
+            order.len() >= 36,
+            "10 s at 1 rev/s opens about 40 legs: {order:?}"
+        );
+        for w in order.windows(2) {
+            let next = if w[0] == 1 { 4 } else { w[0] - 1 };
+            assert_eq!(w[1], next, "sequence 1 -> 4 -> 3 -> 2 -> 1: {order:?}");
+        }
+        // Static range 60°; at |θ̇| = Ω_L/2 the dynamic range is 30° (one step of slack).
+        let slack = omega * 0.001 + 1e-9;
+        for s in &spans[1..] {
+            assert!(
+                (s - PI / 6.0).abs() <= slack,
+                "open span {} deg",
+                s.to_degrees()
+            );
+        }
+        assert_eq!(end, vec![0.0; 4], "all legs closed while coasting");
+    }
+
+    #[test]
+    fn no_leg_opens_at_or_above_the_limiting_speed() {
+        let (order, _, _) = drive(&mut script(), 4.0 * PI, 8.0);
+        // Only legs whose window was entered at rest (range set at |θ̇| = 0) may open once.
+        assert!(order.len() <= 1, "{order:?}");
+    }
 }
