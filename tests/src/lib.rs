@@ -1,1 +1,239 @@
-//! Helpers shared by the end-to-end tests (locating the workspace and the packaged FMUs).
+//! Helpers shared by the end-to-end tests: locating the workspace, the packaged FMUs and the
+//! `trrex` binary (building what is missing), running `trrex` and reading its CSV results.
+//!
+//! Nested cargo runs use their own target directory (`target/e2e-nested`): a cargo inside a
+//! test must not wait for the lock the outer `cargo test` holds on the main one.
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::Mutex;
+use std::time::SystemTime;
+
+/// The workspace root.
+pub fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .expect("tests/ lives one level below the workspace root")
+        .to_path_buf()
+}
+
+/// `<root>/target`, where packaged FMUs and the venv live whatever CARGO_TARGET_DIR says.
+pub fn target() -> PathBuf {
+    root().join("target")
+}
+
+/// Target directory of nested cargo runs.
+fn nested_target() -> PathBuf {
+    target().join("e2e-nested")
+}
+
+/// Serialises the builds tests may trigger (tests in one binary run on parallel threads).
+static BUILD: Mutex<()> = Mutex::new(());
+
+/// `target/fmu/trrex_cylinder.fmu`, packaged by `cargo xtask fmu` if it is missing.
+pub fn cylinder_fmu() -> PathBuf {
+    let fmu = target().join("fmu").join("trrex_cylinder.fmu");
+    let _guard = BUILD.lock().unwrap_or_else(|e| e.into_inner());
+    if !fmu.exists() {
+        let status = cargo()
+            .args(["run", "--release", "-p", "xtask", "--", "fmu"])
+            .env("CARGO_TARGET_DIR", nested_target())
+            .status()
+            .expect("cannot start cargo to package the FMU");
+        assert!(status.success(), "cargo xtask fmu failed: {status}");
+        assert!(fmu.exists(), "cargo xtask fmu did not write {}", fmu.display());
+    }
+    fmu
+}
+
+fn cargo() -> Command {
+    let mut c = Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()));
+    c.current_dir(root());
+    c
+}
+
+/// Newest modification time of the files under `dir` (recursively).
+fn newest_mtime(dir: &Path) -> SystemTime {
+    let mut newest = SystemTime::UNIX_EPOCH;
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return newest;
+    };
+    for e in entries.flatten() {
+        let p = e.path();
+        let t = if p.is_dir() {
+            newest_mtime(&p)
+        } else {
+            e.metadata()
+                .and_then(|m| m.modified())
+                .unwrap_or(SystemTime::UNIX_EPOCH)
+        };
+        newest = newest.max(t);
+    }
+    newest
+}
+
+fn fresh(bin: &Path) -> bool {
+    let built = std::fs::metadata(bin).and_then(|m| m.modified());
+    built.is_ok_and(|t| t >= newest_mtime(&root().join("runtime").join("src")))
+}
+
+/// The `trrex` binary: `$TRREX_BIN`, else the one cargo built next to this test (same
+/// profile) if it is newer than the runtime's sources, else one built in release into the
+/// nested target directory.
+pub fn trrex_bin() -> PathBuf {
+    if let Some(p) = std::env::var_os("TRREX_BIN") {
+        return PathBuf::from(p);
+    }
+    let exe = std::env::current_exe().expect("test executable path");
+    // target/<profile>/deps/<test> -> target/<profile>/trrex
+    if let Some(profile_dir) = exe.parent().and_then(Path::parent) {
+        let bin = profile_dir.join("trrex");
+        if fresh(&bin) {
+            return bin;
+        }
+    }
+    let _guard = BUILD.lock().unwrap_or_else(|e| e.into_inner());
+    let bin = nested_target().join("release").join("trrex");
+    if !fresh(&bin) {
+        let status = cargo()
+            .args(["build", "--release", "-p", "trrex", "--bin", "trrex"])
+            .env("CARGO_TARGET_DIR", nested_target())
+            .status()
+            .expect("cannot start cargo to build trrex");
+        assert!(status.success(), "building trrex failed: {status}");
+    }
+    bin
+}
+
+/// A `trrex` command with the working directory at the workspace root.
+pub fn trrex() -> Command {
+    let mut c = Command::new(trrex_bin());
+    c.current_dir(root());
+    c
+}
+
+/// Runs a command and returns its output (never panics on a non-zero exit).
+pub fn output(cmd: &mut Command) -> Output {
+    cmd.output()
+        .unwrap_or_else(|e| panic!("cannot start {cmd:?}: {e}"))
+}
+
+/// Text of stderr and stdout of an output, for messages.
+pub fn text(out: &Output) -> String {
+    format!(
+        "status {}\n--- stderr\n{}\n--- stdout\n{}",
+        out.status,
+        String::from_utf8_lossy(&out.stderr),
+        String::from_utf8_lossy(&out.stdout)
+    )
+}
+
+/// A results table read from CSV: column names and rows of numbers (booleans as 0/1).
+#[derive(Debug, Clone)]
+pub struct Table {
+    /// Column names as in the header, e.g. `time`, `theta`, `leg[1].gamma`.
+    pub names: Vec<String>,
+    /// One row per communication point.
+    pub rows: Vec<Vec<f64>>,
+    index: HashMap<String, usize>,
+}
+
+impl Table {
+    /// Reads a CSV file written by `trrex` or `fmpy` (first column `time`; booleans as
+    /// `true`/`false` or numbers; quoted headers allowed).
+    pub fn read(path: &Path) -> Result<Table, String> {
+        let mut r = csv::ReaderBuilder::new()
+            .from_path(path)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        let names: Vec<String> = r
+            .headers()
+            .map_err(|e| format!("{}: {e}", path.display()))?
+            .iter()
+            .map(|h| h.trim().trim_matches('"').to_owned())
+            .collect();
+        let mut rows = Vec::new();
+        for (i, rec) in r.records().enumerate() {
+            let rec = rec.map_err(|e| format!("{}: row {}: {e}", path.display(), i + 1))?;
+            let row = rec
+                .iter()
+                .map(|f| parse_cell(f.trim()))
+                .collect::<Option<Vec<f64>>>()
+                .ok_or_else(|| format!("{}: row {}: not numeric: {rec:?}", path.display(), i + 1))?;
+            rows.push(row);
+        }
+        let index = names
+            .iter()
+            .enumerate()
+            .map(|(i, n)| (n.clone(), i))
+            .collect();
+        Ok(Table { names, rows, index })
+    }
+
+    /// The column called `name` (panics with the available names if there is none).
+    pub fn col(&self, name: &str) -> Vec<f64> {
+        let i = *self
+            .index
+            .get(name)
+            .unwrap_or_else(|| panic!("no column '{name}' in {:?}", self.names));
+        self.rows.iter().map(|r| r[i]).collect()
+    }
+
+    /// Whether the table has a column `name`.
+    pub fn has(&self, name: &str) -> bool {
+        self.index.contains_key(name)
+    }
+}
+
+fn parse_cell(s: &str) -> Option<f64> {
+    match s {
+        "true" | "True" => Some(1.0),
+        "false" | "False" => Some(0.0),
+        _ => s.parse().ok(),
+    }
+}
+
+/// A fresh scratch directory under `target/e2e-scratch/<name>` (emptied first), kept after
+/// the test so its files can be inspected when it fails.
+pub fn scratch(name: &str) -> PathBuf {
+    let dir = target().join("e2e-scratch").join(name);
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("create scratch dir");
+    dir
+}
+
+/// Order in which legs start opening, from the leg-angle columns `leg[j].gamma` (rad):
+/// a leg counts as opening when its angle rises through `threshold`.
+pub fn opening_sequence(t: &Table, threshold: f64) -> Vec<usize> {
+    let gammas: Vec<Vec<f64>> = (1..=4).map(|j| t.col(&format!("leg[{j}].gamma"))).collect();
+    let mut seq = Vec::new();
+    for k in 1..t.rows.len() {
+        for (j, g) in gammas.iter().enumerate() {
+            if g[k - 1] < threshold && g[k] >= threshold {
+                seq.push(j + 1);
+            }
+        }
+    }
+    seq
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn reads_csv_with_booleans_and_finds_openings() {
+        let dir = scratch("table");
+        let p = dir.join("r.csv");
+        std::fs::write(
+            &p,
+            "\"time\",\"leg[1].gamma\",\"leg[2].gamma\",\"leg[3].gamma\",\"leg[4].gamma\",\"slipping\"\n\
+             0,0,0,0,0,false\n1,0.5,0,0,0,true\n2,0,0,0,0.6,false\n",
+        )
+        .unwrap();
+        let t = Table::read(&p).unwrap();
+        assert_eq!(t.col("slipping"), vec![0.0, 1.0, 0.0]);
+        assert_eq!(opening_sequence(&t, 0.1), vec![1, 4]);
+        assert!(!t.has("theta"));
+    }
+}
