@@ -511,9 +511,17 @@ impl Master {
                 self.save_all()?;
             }
             stopped = self.advance(t0, t1, 0, rollback)?;
+            self.clear_caches();
+            if stopped.is_some() {
+                // An FMU terminated inside the step: `advance` left the time at the start of
+                // the sub-step that failed; record it only if sub-steps before it got there.
+                if self.time > t0 {
+                    self.write_row(sink)?;
+                }
+                break;
+            }
             self.k += 1;
             self.time = t1;
-            self.clear_caches();
             self.write_row(sink)?;
             progress(self.time);
         }
@@ -587,6 +595,7 @@ impl Master {
             unreachable!("step_all reports only discards");
         };
         if terminated {
+            self.time = t0;
             return Ok(Some(format!(
                 "FMU '{name}' terminated the simulation at t = {} s",
                 last_successful_time.unwrap_or(t0)
