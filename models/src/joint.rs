@@ -31,8 +31,12 @@
 //! resolution `ε`): `k = F_peak/ε` (N/m), `k_t = τ_peak/ε_angle` (N m/rad). The dampers are set
 //! to a damping ratio ζ of the mode they damp (the dissertation uses critical damping, ζ = 1):
 //! `c = 2ζ√(k m_eff)`, `c_t = 2ζ√(k_t I_eff)`, where `m_eff` is the effective mass of the two
-//! hinge points moving apart ([`point_effective_mass`]) and `I_eff` the reduced inertia of the
-//! relative rotation.
+//! hinge points moving apart ([`point_effective_mass`]) and `I_eff` the inertia the torsional
+//! damper acts on. Take `I_eff` as the series combination of the two bodies' *central* inertias:
+//! the relative rotation that the torsional pair excites fastest is each body turning about its
+//! own centre of mass (the linear spring is then the softer path); sizing it with the leg's
+//! larger inertia about the hinge overdamps that fast mode and puts a large real eigenvalue
+//! `≈ c_t/I_C` in the system, which an explicit integrator cannot step over.
 
 use nalgebra::Vector2;
 
@@ -113,7 +117,9 @@ pub struct HingeSizing {
     pub angle_resolution: f64,
     /// Effective mass of the separation mode (kg).
     pub mass: f64,
-    /// Reduced inertia of the relative rotation (kg m²).
+    /// Inertia the torsional damper acts on (kg m²): at high frequency the stiff linear spring
+    /// does not hold the leg about its hinge, so this is the series combination of the two
+    /// bodies' central inertias, not the leg's inertia about the hinge.
     pub inertia: f64,
     /// Damping ratio of both modes (-), 1 for critical damping.
     pub zeta: f64,

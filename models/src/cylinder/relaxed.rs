@@ -1,0 +1,674 @@
+//! The 15-DOF constraint-relaxation model of the cylindrical TRREx (dissertation §3.2.2).
+//!
+//! # Bodies and state
+//!
+//! Frames and signs are those of [`super::geometry`]: ground frame with `x` along the ground in
+//! the direction of travel, `y` **into** the ground, `k = x × y`, planar rotations positive from
+//! `x` toward `y`; gravity `g⃗ = g(−sin β, cos β)` ([`Surface::gravity`]).
+//!
+//! Five free planar bodies, each with 3 DOF: the chassis (index 0, CoM B, orientation θ) and the
+//! legs j = 1..4 (index j, CoM C_j, orientation φ_j). The state is
+//!
+//! ```text
+//! y = [x_B, y_B, θ, x_C1, y_C1, φ_1, …, x_C4, y_C4, φ_4,   (positions, 15)
+//!      ẋ_B, ẏ_B, θ̇, ẋ_C1, ẏ_C1, φ̇_1, …, ẋ_C4, ẏ_C4, φ̇_4]  (velocities, 15)
+//! ```
+//!
+//! in the ground frame. Each body obeys Newton–Euler about its own centre of mass,
+//! `m a = Σ F`, `I α = Σ M` (eqs. 3.15-3.18; planar, so the inertias are frame-independent).
+//!
+//! # Hinges (relaxed constraints, [`crate::joint`])
+//!
+//! Chassis hinge point `H_Bj = r_B + R(θ) h_j`; leg hinge point `H_Cj = r_Cj − R(θ_j') d_j` with
+//! `d_j` the closed-leg hinge→CoM arm of the geometry module and `θ_j' = φ_j − φ_j0` (a closed
+//! leg at rest has `θ_j' = θ`, so `H_Cj = H_Bj`). The opening angle of the relaxed leg is
+//! `γ_j = σ(φ_j − θ − φ_j0)` (σ = −1 for the prototype: opening is a negative turn), its rate
+//! `γ̇_j = σ(φ̇_j − θ̇)`. Each hinge is a zero-length linear spring-damper between `H_Bj` and
+//! `H_Cj` and a torsional spring-damper with the commanded angle as rest angle,
+//! `τ_j = k_t(γ_cmd − γ_j) + c_t(γ̇_cmd − γ̇_j)`; the leg gets `+στ_j`, the chassis `−στ_j`.
+//! The linear force `f_j = k d + c ḋ` (`d = H_Bj − H_Cj`) acts on the leg, `−f_j` on the chassis,
+//! both at the midpoint of `H_Bj` and `H_Cj`: the pair then has no net moment (the damping part
+//! is not along `d`), so internal forces conserve angular momentum exactly; the arms differ from
+//! the hinge points by `|d|/2` (≤ 0.05 mm). The
+//! commanded γ̇ in the damper makes a moving command track without lag; the commanded γ̈ is not
+//! used (the legs' inertia is in the bodies).
+//!
+//! # Ground contact ([`crate::contact`])
+//!
+//! The contact surface is the rolling circle of radius `Rw` about B. The prototype rolls on disks
+//! about B, and the closed legs are quarters of that circle, so the circle is the rolling surface
+//! whatever the legs do; an open leg's rim is not a contact surface here (rolling over an open
+//! leg is the ground-interference failure the monitor reports, as in the no-slip model). With the
+//! ground `y = 0` (outward normal `n = −y`, tangent `t = +x`) the penetration is
+//! `p = Rw + y_B` (B sits at `y_B = −(Rw − p)`), the contact point is `P = (x_B, 0)`, the lever
+//! `r_P/B = (0, Rw − p)`, and the slip velocity `v_P,x = ẋ_B − (Rw − p) θ̇`. Forces on the
+//! chassis: normal `F_N = max(0, k_c p + c_c ṗ)` along `−y` and friction
+//! `F_fr = −μ_s F_N tanh(v_P,x / v_ε)` along `+x`, both at P; rolling resistance
+//! `−C_rr |F_N| tanh(ẋ_B / (Rw θ̇_trig))` along `+x` through B (the no-slip model's
+//! `tanh(θ̇/θ̇_trig)` with `ẋ_B = Rw θ̇`). The moment of the ground on the chassis about B is
+//! `r_P/B × F = −(Rw − p) F_fr`, the no-slip model's `−Rw F_fr` to first order in p.
+//!
+//! # Stiffness from displacement resolution
+//!
+//! The dissertation sizes each connection by `k = F_peak/ε` for a required resolution ε and the
+//! peak force at the connection, dampers for critical damping, and the ground damping from a
+//! coefficient of restitution ([`RelaxedSettings`], defaults in brackets, numbers for the
+//! prototype with leg design B, total mass 29.70 kg, weight W = 291.3 N):
+//!
+//! * ground: the static sink under the weight is the resolution δ_c [10 µm], `k_c = W/δ_c`
+//!   (2.91e7 N/m); restitution e [0.2, Chrono's rover-demo value] gives ζ = 0.456 and
+//!   `c_c = 2ζ√(k_c m_tot)` (2.68e4 N s/m); bounce mode `√(k_c/m_tot)` = 990 rad/s.
+//! * hinge, linear: the peak hinge force is the leg's weight plus its centripetal load at the
+//!   design speed Ω_d [4π rad/s, the controller's limiting speed], `F_peak = m_L(g + Ω_d² Rw)`
+//!   (102.5 N); resolution ε [0.1 mm] gives `k = 1.03e6 N/m`; the separation mode's effective
+//!   mass is the series combination of the two hinge points' effective masses (0.189 kg), so
+//!   ω = 2330 rad/s — the stiffest mode, critically damped.
+//! * hinge, torsional: peak torque `F_peak |d|` (25.3 N m), resolution [0.1 mrad], `k_t` =
+//!   2.53e5 N m/rad, reduced inertia of leg-about-hinge and chassis (0.094 kg m²), ω = 1640 rad/s,
+//!   critically damped.
+//! * friction: the tanh regularisation makes a first-order mode with rate
+//!   `λ_f = μ F_N,max/(v_ε m_t)` (1/s), `m_t` the effective mass of the contact point
+//!   (`1/m_t = 1/m_tot + Rw²/I_sys`, 8.6 kg) and `F_N,max` = 2W; v_ε [0.02 m/s] keeps it (2540 1/s) from
+//!   setting the step. Under a friction demand `F < μF_N` the rim creeps at `v_ε atanh(F/μF_N)`;
+//!   the creep shifts x by a few mm over a run but hardly changes θ (tests against the no-slip
+//!   model).
+//!
+//! # Step
+//!
+//! Fixed-step RK4 ([`crate::integrate::FixedStep`]) with `h = f·2π/ω_max` [f = 0.2: five steps
+//! per period of the stiffest mode, `hω` = 1.26, well inside RK4's stability limit 2.83 on the
+//! imaginary axis and 2.78 on the real axis], and `h ≤ 2/λ_f`. For leg design B: h = 5.4e-4 s.
+
+use super::geometry::{cross, perp, rot, Geometry, LegMotion, Vec2};
+use super::sim::{RoverModel, Stepper};
+use crate::contact::{
+    circle_on_plane, ContactError, FrictionLaw, GroundContact, NormalLaw, Plane,
+    RollingResistance,
+};
+use crate::integrate::FixedStep;
+use crate::joint::{
+    point_effective_mass, reduced, HingeKinematics, HingeSizing, JointCommand, JointError,
+    PlanarHinge,
+};
+use crate::terrain::Surface;
+use nalgebra::SVector;
+use serde::{Deserialize, Serialize};
+
+/// Number of states: 5 bodies × 3 DOF × (position, velocity).
+pub const STATES: usize = 30;
+
+/// State vector of the relaxed model.
+pub type State = SVector<f64, STATES>;
+
+/// Largest `h λ_f` allowed for the friction mode (RK4's real-axis stability limit is 2.78).
+const FRICTION_STEP: f64 = 2.5;
+
+/// Index of the first velocity in the state.
+const VEL: usize = 15;
+
+/// Default θ̇_trigger of the rolling-resistance sign smoothing (rad/s); same as the no-slip model.
+pub const THETA_DOT_TRIGGER: f64 = super::noslip::THETA_DOT_TRIGGER;
+
+/// Resolutions and laws from which the relaxed model's stiffness, damping and step are derived.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RelaxedSettings {
+    /// Static sink of the rolling circle under the rover's weight (m).
+    pub contact_resolution: f64,
+    /// Coefficient of restitution of the ground contact (-), in (0, 1].
+    pub restitution: f64,
+    /// Allowed hinge-point separation at the peak hinge force (m).
+    pub hinge_resolution: f64,
+    /// Allowed leg-angle error at the peak hinge torque (rad).
+    pub hinge_angle_resolution: f64,
+    /// Damping ratio of the hinge modes (-), 1 = critical.
+    pub hinge_zeta: f64,
+    /// Design speed Ω_d fixing the peak hinge load (rad/s).
+    pub design_speed: f64,
+    /// Friction regularisation velocity v_ε (m/s).
+    pub friction_velocity: f64,
+    /// Peak normal force as a multiple of the weight, for the friction-mode step limit (-).
+    pub peak_load_factor: f64,
+    /// θ̇_trigger of the rolling-resistance sign (rad/s).
+    pub theta_dot_trigger: f64,
+    /// Step as a fraction of the stiffest mode's period (-).
+    pub step_fraction: f64,
+}
+
+impl Default for RelaxedSettings {
+    fn default() -> Self {
+        Self {
+            contact_resolution: 1e-5,
+            restitution: 0.2,
+            hinge_resolution: 1e-4,
+            hinge_angle_resolution: 1e-4,
+            hinge_zeta: 1.0,
+            design_speed: 4.0 * std::f64::consts::PI,
+            friction_velocity: 0.02,
+            peak_load_factor: 2.0,
+            theta_dot_trigger: THETA_DOT_TRIGGER,
+            step_fraction: 0.2,
+        }
+    }
+}
+
+/// Why a relaxed model could not be built.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum RelaxedError {
+    /// A settings field is out of range.
+    #[error("relaxed.{field} = {value} is invalid: {why}")]
+    Setting {
+        /// Field name.
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it should be.
+        why: &'static str,
+    },
+    /// The derived contact law is invalid.
+    #[error(transparent)]
+    Contact(#[from] ContactError),
+    /// The derived hinge is invalid.
+    #[error(transparent)]
+    Joint(#[from] JointError),
+}
+
+impl RelaxedSettings {
+    /// Checks every field, naming the first bad one.
+    pub fn validate(&self) -> Result<(), RelaxedError> {
+        let positive = [
+            ("contact_resolution", self.contact_resolution),
+            ("hinge_resolution", self.hinge_resolution),
+            ("hinge_angle_resolution", self.hinge_angle_resolution),
+            ("design_speed", self.design_speed),
+            ("friction_velocity", self.friction_velocity),
+            ("peak_load_factor", self.peak_load_factor),
+            ("theta_dot_trigger", self.theta_dot_trigger),
+            ("step_fraction", self.step_fraction),
+        ];
+        for (field, value) in positive {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(RelaxedError::Setting {
+                    field,
+                    value,
+                    why: "must be finite and > 0",
+                });
+            }
+        }
+        if !(self.restitution > 0.0 && self.restitution <= 1.0) {
+            return Err(RelaxedError::Setting {
+                field: "restitution",
+                value: self.restitution,
+                why: "must be in (0, 1]",
+            });
+        }
+        if !(self.hinge_zeta.is_finite() && self.hinge_zeta >= 0.0) {
+            return Err(RelaxedError::Setting {
+                field: "hinge_zeta",
+                value: self.hinge_zeta,
+                why: "must be finite and >= 0",
+            });
+        }
+        Ok(())
+    }
+}
+
+/// Natural frequencies and rates of the relaxed model's stiff modes, and the step they imply.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Modes {
+    /// Ground bounce `√(k_c/m_tot)` (rad/s).
+    pub contact: f64,
+    /// Hinge separation `√(k/m_eff)` (rad/s).
+    pub hinge_linear: f64,
+    /// Hinge rotation `√(k_t/I_eff)` (rad/s).
+    pub hinge_torsion: f64,
+    /// Largest |λ| of the model linearised at rest (1/s).
+    pub spectral_radius: f64,
+    /// Friction-mode decay rate λ_f at the peak normal load (1/s).
+    pub friction_rate: f64,
+    /// The RK4 step (s).
+    pub step: f64,
+}
+
+/// The constraint-relaxation model: geometry, surface, derived contact and hinge laws, step.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Relaxed {
+    /// Rover geometry and masses.
+    pub geom: Geometry,
+    /// Ground surface.
+    pub surface: Surface,
+    /// The settings the laws were derived from.
+    pub settings: RelaxedSettings,
+    /// Ground contact of the rolling circle.
+    pub contact: GroundContact,
+    /// The four (identical) hinges.
+    pub hinge: PlanarHinge,
+    /// Stiff modes and the step.
+    pub modes: Modes,
+    /// The ground plane in the ground frame.
+    plane: Plane,
+}
+
+/// Position and velocity of one body.
+#[derive(Clone, Copy, Debug)]
+struct Body {
+    r: Vec2,
+    phi: f64,
+    v: Vec2,
+    w: f64,
+}
+
+fn body(y: &State, b: usize) -> Body {
+    let i = 3 * b;
+    Body {
+        r: Vec2::new(y[i], y[i + 1]),
+        phi: y[i + 2],
+        v: Vec2::new(y[VEL + i], y[VEL + i + 1]),
+        w: y[VEL + i + 2],
+    }
+}
+
+fn put_body(y: &mut State, b: usize, r: Vec2, phi: f64, v: Vec2, w: f64) {
+    let i = 3 * b;
+    y[i] = r.x;
+    y[i + 1] = r.y;
+    y[i + 2] = phi;
+    y[VEL + i] = v.x;
+    y[VEL + i + 1] = v.y;
+    y[VEL + i + 2] = w;
+}
+
+/// Ground forces on the chassis at one instant.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Ground {
+    /// Normal force F_N (N), positive pushing the rover off the ground.
+    pub f_n: f64,
+    /// Friction along +x (N), at the contact point.
+    pub f_fr: f64,
+    /// Rolling resistance along +x (N), through B.
+    pub f_rr: f64,
+    /// Penetration of the rolling circle (m), ≤ 0 out of contact.
+    pub penetration: f64,
+    /// Slip velocity of the rim point at the contact along +x (m/s).
+    pub slip_velocity: f64,
+}
+
+impl Relaxed {
+    /// The model of `geom` on `surface`, laws and step derived from `settings`.
+    pub fn new(
+        geom: Geometry,
+        surface: Surface,
+        settings: RelaxedSettings,
+    ) -> Result<Self, RelaxedError> {
+        settings.validate()?;
+        let m_tot = geom.total_mass();
+        let weight = m_tot * surface.g;
+        let normal = NormalLaw::from_resolution(
+            weight,
+            settings.contact_resolution,
+            settings.restitution,
+            m_tot,
+        )?;
+        let contact = GroundContact {
+            normal,
+            friction: FrictionLaw::RegularisedCoulomb {
+                mu: surface.mu_s,
+                v_eps: settings.friction_velocity,
+            },
+            rolling: RollingResistance {
+                crr: surface.crr,
+                v_trigger: geom.rw * settings.theta_dot_trigger,
+            },
+        };
+        contact.validate()?;
+        let arm = geom.arm[0];
+        let (m_sep, i_rel) = hinge_mode_inertia(&geom);
+        let peak_force =
+            geom.ml * (surface.g + settings.design_speed.powi(2) * geom.rw);
+        let hinge = PlanarHinge::from_sizing(&HingeSizing {
+            peak_force,
+            resolution: settings.hinge_resolution,
+            peak_torque: peak_force * arm.norm(),
+            angle_resolution: settings.hinge_angle_resolution,
+            mass: m_sep,
+            inertia: i_rel,
+            zeta: settings.hinge_zeta,
+        })?;
+        let mut model = Self {
+            geom,
+            surface,
+            settings,
+            contact,
+            hinge,
+            modes: Modes::default(),
+            plane: Plane::ground_y_down(),
+        };
+        model.modes = modes(&model, weight);
+        Ok(model)
+    }
+
+    /// The RK4 step (s).
+    pub fn step(&self) -> f64 {
+        self.modes.step
+    }
+
+    /// Leg j hinge point on the chassis and on the leg, both relative to their body's CoM
+    /// (ground frame, m).
+    fn hinge_arms(&self, j: usize, chassis: &Body, leg: &Body) -> (Vec2, Vec2) {
+        let g = &self.geom;
+        let on_chassis = rot(chassis.phi) * g.hinge[j];
+        let on_leg = -(rot(leg.phi - g.phi0[j]) * g.arm[j]);
+        (on_chassis, on_leg)
+    }
+
+    /// Relative kinematics of hinge j.
+    fn hinge_kinematics(&self, j: usize, chassis: &Body, leg: &Body) -> (HingeKinematics, Vec2, Vec2) {
+        let (a_b, a_c) = self.hinge_arms(j, chassis, leg);
+        let sigma = self.geom.sigma;
+        let kin = HingeKinematics {
+            separation: (chassis.r + a_b) - (leg.r + a_c),
+            separation_rate: (chassis.v + perp(&a_b) * chassis.w) - (leg.v + perp(&a_c) * leg.w),
+            angle: sigma * (leg.phi - chassis.phi - self.geom.phi0[j]),
+            rate: sigma * (leg.w - chassis.w),
+            sign: sigma,
+        };
+        (kin, a_b, a_c)
+    }
+
+    /// Ground forces on the chassis for state `y`.
+    pub fn ground(&self, y: &State) -> Ground {
+        let c = body(y, 0);
+        let kin = circle_on_plane(&self.plane, &c.r, &c.v, c.w, self.geom.rw);
+        let f = self.contact.forces(&self.plane, kin.as_ref());
+        Ground {
+            f_n: f.normal,
+            f_fr: f.friction,
+            f_rr: f.rolling,
+            penetration: self.geom.rw - self.plane.height(&c.r),
+            slip_velocity: kin.map_or(0.0, |k| k.slip_velocity),
+        }
+    }
+
+    /// Leg opening angles γ_j (rad) and rates γ̇_j (rad/s) of the relaxed legs.
+    pub fn leg_motion(&self, y: &State) -> ([f64; 4], [f64; 4]) {
+        let c = body(y, 0);
+        let sigma = self.geom.sigma;
+        let mut gamma = [0.0; 4];
+        let mut rate = [0.0; 4];
+        for j in 0..4 {
+            let l = body(y, j + 1);
+            gamma[j] = sigma * (l.phi - c.phi - self.geom.phi0[j]);
+            rate[j] = sigma * (l.w - c.w);
+        }
+        (gamma, rate)
+    }
+
+    /// Largest hinge-point separation (m) in state `y`.
+    pub fn max_hinge_separation(&self, y: &State) -> f64 {
+        let c = body(y, 0);
+        (0..4)
+            .map(|j| self.hinge_kinematics(j, &c, &body(y, j + 1)).0.separation.norm())
+            .fold(0.0, f64::max)
+    }
+
+    /// Kinetic energy (J).
+    pub fn kinetic_energy(&self, y: &State) -> f64 {
+        (0..5)
+            .map(|b| {
+                let s = body(y, b);
+                let (m, i) = self.mass_inertia(b);
+                0.5 * (m * s.v.norm_squared() + i * s.w * s.w)
+            })
+            .sum()
+    }
+
+    /// Gravitational potential energy (J), zero with every CoM at the ground origin (the no-slip
+    /// model's reference).
+    pub fn gravity_potential(&self, y: &State) -> f64 {
+        let g = Vec2::from(self.surface.gravity());
+        (0..5)
+            .map(|b| -self.mass_inertia(b).0 * g.dot(&body(y, b).r))
+            .sum()
+    }
+
+    /// Elastic energy in the ground contact and the hinges for the commanded leg angles (J).
+    pub fn elastic_energy(&self, y: &State, legs: &LegMotion) -> f64 {
+        let c = body(y, 0);
+        let ground = self.contact.normal.potential(self.geom.rw - self.plane.height(&c.r));
+        let hinges: f64 = (0..4)
+            .map(|j| {
+                let (kin, _, _) = self.hinge_kinematics(j, &c, &body(y, j + 1));
+                self.hinge.potential(&kin, &command(legs, j))
+            })
+            .sum();
+        ground + hinges
+    }
+
+    /// Total linear momentum (kg m/s) and angular momentum about the ground origin (kg m²/s).
+    pub fn momentum(&self, y: &State) -> (Vec2, f64) {
+        (0..5).fold((Vec2::zeros(), 0.0), |(p, h), b| {
+            let s = body(y, b);
+            let (m, i) = self.mass_inertia(b);
+            (p + s.v * m, h + m * cross(&s.r, &s.v) + i * s.w)
+        })
+    }
+
+    fn mass_inertia(&self, b: usize) -> (f64, f64) {
+        if b == 0 {
+            (self.geom.m, self.geom.izb)
+        } else {
+            (self.geom.ml, self.geom.izc)
+        }
+    }
+
+    /// Right-hand side with the ground and gravity optionally switched off (free-flight checks).
+    pub fn rhs_with(&self, y: &State, legs: &LegMotion, env: Environment, dy: &mut State) {
+        let mut force = [Vec2::zeros(); 5];
+        let mut moment = [0.0; 5];
+        if env.gravity {
+            let g = Vec2::from(self.surface.gravity());
+            for (b, f) in force.iter_mut().enumerate() {
+                *f = g * self.mass_inertia(b).0;
+            }
+        }
+        let c = body(y, 0);
+        for j in 0..4 {
+            let leg = body(y, j + 1);
+            let (kin, a_b, a_c) = self.hinge_kinematics(j, &c, &leg);
+            let load = self.hinge.load(&kin, &command(legs, j));
+            // Both bodies take the force at the midpoint of their hinge points, so the pair has
+            // no net moment and angular momentum is conserved exactly (the damping part of the
+            // force is not along the separation).
+            let mid = 0.5 * (c.r + a_b + leg.r + a_c);
+            force[j + 1] += load.force;
+            moment[j + 1] += cross(&(mid - leg.r), &load.force) + load.moment;
+            force[0] -= load.force;
+            moment[0] -= cross(&(mid - c.r), &load.force) + load.moment;
+        }
+        if env.ground {
+            let kin = circle_on_plane(&self.plane, &c.r, &c.v, c.w, self.geom.rw);
+            let f = self.contact.forces(&self.plane, kin.as_ref());
+            force[0] += f.at_point + f.at_centre;
+            moment[0] += f.moment;
+        }
+        for b in 0..5 {
+            let i = 3 * b;
+            let (m, inertia) = self.mass_inertia(b);
+            dy[i] = y[VEL + i];
+            dy[i + 1] = y[VEL + i + 1];
+            dy[i + 2] = y[VEL + i + 2];
+            dy[VEL + i] = force[b].x / m;
+            dy[VEL + i + 1] = force[b].y / m;
+            dy[VEL + i + 2] = moment[b] / inertia;
+        }
+    }
+}
+
+/// Which external effects act (both on in normal use).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Environment {
+    /// Gravity acts on every body.
+    pub gravity: bool,
+    /// The ground contact acts on the rolling circle.
+    pub ground: bool,
+}
+
+impl Environment {
+    /// Gravity and ground.
+    pub const FULL: Self = Self {
+        gravity: true,
+        ground: true,
+    };
+    /// Neither: free flight in empty space.
+    pub const FREE: Self = Self {
+        gravity: false,
+        ground: false,
+    };
+}
+
+fn command(legs: &LegMotion, j: usize) -> JointCommand {
+    JointCommand {
+        angle: legs.gamma[j],
+        rate: legs.gamma_dot[j],
+    }
+}
+
+/// Effective mass of the hinge separation mode (kg) and the inertia the torsional damper sees
+/// at high frequency (kg m²), for closed legs (module docs).
+fn hinge_mode_inertia(geom: &Geometry) -> (f64, f64) {
+    let arm = geom.arm[0];
+    let m_leg_point = point_effective_mass(geom.ml, geom.izc, &arm);
+    let m_chassis_point = point_effective_mass(geom.m, geom.izb, &geom.hinge[0]);
+    (reduced(m_leg_point, m_chassis_point), reduced(geom.izc, geom.izb))
+}
+
+/// Spectral radius (1/s) of the Jacobian of `model`'s right-hand side at state `y` with the
+/// legs held at `legs`: the largest `|λ|` over all its modes, which fixes the RK4 step.
+///
+/// The Jacobian is taken by central differences; it is balanced before the eigenvalue solve by
+/// scaling each coordinate with `√m` (mass-normalised) and positions further by a reference
+/// frequency, so the position→velocity block (ones) and the velocity→acceleration block (`k/m`,
+/// up to 1e7) are of one size.
+fn spectral_radius(model: &Relaxed, y: &State, legs: &LegMotion) -> f64 {
+    let mass: [f64; 15] = std::array::from_fn(|i| {
+        let (m, inertia) = model.mass_inertia(i / 3);
+        if i % 3 == 2 {
+            inertia
+        } else {
+            m
+        }
+    });
+    let mut jac = nalgebra::DMatrix::<f64>::zeros(30, 30);
+    let (mut f_plus, mut f_minus) = (State::zeros(), State::zeros());
+    for col in 0..30 {
+        let eps = if col < VEL { 1e-9 } else { 1e-7 };
+        let (mut y_plus, mut y_minus) = (*y, *y);
+        y_plus[col] += eps;
+        y_minus[col] -= eps;
+        model.rhs_with(&y_plus, legs, Environment::FULL, &mut f_plus);
+        model.rhs_with(&y_minus, legs, Environment::FULL, &mut f_minus);
+        for row in 0..30 {
+            jac[(row, col)] = (f_plus[row] - f_minus[row]) / (2.0 * eps);
+        }
+    }
+    // Similarity transform z = S y, S = diag(w √m, √m): J' = S J S⁻¹.
+    let w_ref = model.modes.contact.max(1.0);
+    let scale = |i: usize| {
+        let m = mass[i % VEL].sqrt();
+        if i < VEL {
+            w_ref * m
+        } else {
+            m
+        }
+    };
+    for row in 0..30 {
+        for col in 0..30 {
+            jac[(row, col)] *= scale(row) / scale(col);
+        }
+    }
+    jac.complex_eigenvalues()
+        .iter()
+        .map(|l| l.norm())
+        .fold(0.0, f64::max)
+}
+
+/// The stiff modes and the RK4 step they allow (module docs).
+fn modes(model: &Relaxed, weight: f64) -> Modes {
+    let (geom, settings) = (&model.geom, &model.settings);
+    let m_tot = geom.total_mass();
+    let (m_sep, i_rel) = hinge_mode_inertia(geom);
+    let (hinge_linear, hinge_torsion) = model.hinge.frequencies(m_sep, i_rel);
+    let contact_w = model.contact.normal.natural_frequency(weight, m_tot);
+    let rho = geom.leg_com_chassis(0, 0.0);
+    let i_sys = geom.izb + 4.0 * (geom.izc + geom.ml * rho.norm_squared());
+    let m_t = 1.0 / (1.0 / m_tot + geom.rw * geom.rw / i_sys);
+    let friction_rate =
+        model.contact.friction.max_slope() * settings.peak_load_factor * weight / m_t;
+    let mut m = Modes {
+        contact: contact_w,
+        hinge_linear,
+        hinge_torsion,
+        friction_rate,
+        ..Modes::default()
+    };
+    let probe = Relaxed {
+        modes: m,
+        ..model.clone()
+    };
+    let legs = LegMotion::default();
+    let rest = probe.initial_state(0.0, 0.0, 0.0, &legs);
+    m.spectral_radius = spectral_radius(&probe, &rest, &legs);
+    m.step = (settings.step_fraction * std::f64::consts::TAU / m.spectral_radius)
+        .min(FRICTION_STEP / friction_rate);
+    m
+}
+
+impl RoverModel<STATES> for Relaxed {
+    /// Bodies placed on the constraints: the circle sunk by its static sink under the normal
+    /// load, rolling without slip at `omega`, legs at the commanded angles and rates.
+    fn initial_state(&self, theta: f64, omega: f64, x: f64, legs: &LegMotion) -> State {
+        let g = &self.geom;
+        let load = g.total_mass() * self.surface.gravity()[1];
+        let sink = self.contact.normal.static_penetration(load);
+        let r_b = Vec2::new(x, -(g.rw - sink));
+        let v_b = Vec2::new((g.rw - sink) * omega, 0.0);
+        let mut y = State::zeros();
+        put_body(&mut y, 0, r_b, theta, v_b, omega);
+        let q = rot(theta);
+        for j in 0..4 {
+            let (gam, gam_d) = (legs.gamma[j], legs.gamma_dot[j]);
+            let rho = g.leg_com_chassis(j, gam);
+            let (rho_d, _) = g.leg_com_chassis_rates(j, gam, gam_d, 0.0);
+            let r = r_b + q * rho;
+            let v = v_b + q * (rho_d + perp(&rho) * omega);
+            put_body(&mut y, j + 1, r, theta + g.phi0[j] + g.sigma * gam, v, omega + g.sigma * gam_d);
+        }
+        y
+    }
+
+    fn rhs(&self, _t: f64, y: &State, legs: &LegMotion, dy: &mut State) {
+        self.rhs_with(y, legs, Environment::FULL, dy);
+    }
+
+    fn theta_omega_x(&self, y: &State) -> (f64, f64, f64) {
+        (y[2], y[VEL + 2], y[0])
+    }
+
+    fn ground_forces(&self, _t: f64, y: &State, _legs: &LegMotion) -> (f64, f64) {
+        let g = self.ground(y);
+        (g.f_n, g.f_fr)
+    }
+
+    /// Kinetic + gravitational + elastic (ground and hinge springs) energy (J).
+    fn energy(&self, y: &State, legs: &LegMotion) -> f64 {
+        self.kinetic_energy(y) + self.gravity_potential(y) + self.elastic_energy(y, legs)
+    }
+
+    fn leg_angles(&self, y: &State, _legs: &LegMotion) -> [f64; 4] {
+        self.leg_motion(y).0
+    }
+
+    fn stepper(&self, t0: f64, y0: State) -> Stepper<STATES> {
+        Stepper::Fixed(FixedStep::new(self.modes.step, t0, y0))
+    }
+}

@@ -1,0 +1,75 @@
+//! The constraint-relaxation model against the no-slip Newton–Euler model on the same inputs
+//! (dissertation §3.2.4: both formulations agree).
+
+mod relaxed_common;
+
+use relaxed_common::*;
+use trrex_models::cylinder::geometry::LegMotion;
+use trrex_models::cylinder::noslip::NoSlip;
+use trrex_models::cylinder::relaxed::RelaxedSettings;
+use trrex_models::cylinder::sim::RoverModel;
+
+/// Runs both models under `legs` from `(θ0, ω0)` to `t_end`, comparing every `dt`; returns the
+/// largest |Δθ| (rad), |Δω| (rad/s) and |ΔF_N| (N), and the final θ.
+fn compare(
+    design: &str,
+    surface: &str,
+    settings: RelaxedSettings,
+    omega0: f64,
+    t_end: f64,
+    legs: impl Fn(f64) -> LegMotion + Copy,
+) -> (f64, f64, f64, f64) {
+    let (g, s) = rover(design, surface);
+    let ns = NoSlip::new(g, s);
+    let rx = relaxed(design, surface, settings);
+    let mut st_ns = ns.stepper(0.0, ns.initial_state(0.0, omega0, 0.0, &legs(0.0)));
+    let mut st_rx = rx.stepper(0.0, rx.initial_state(0.0, omega0, 0.0, &legs(0.0)));
+    let mut sys_ns = Driven { model: &ns, legs };
+    let mut sys_rx = Driven { model: &rx, legs };
+    let (mut d_th, mut d_om, mut d_fn, mut th) = (0.0f64, 0.0f64, 0.0f64, 0.0);
+    let n = (t_end / 0.05).round() as usize;
+    for k in 1..=n {
+        let t = t_end * k as f64 / n as f64;
+        advance(&mut st_ns, &mut sys_ns, t);
+        advance(&mut st_rx, &mut sys_rx, t);
+        let (y_ns, y_rx) = (state(&st_ns), state(&st_rx));
+        let (th_ns, om_ns, _) = ns.theta_omega_x(&y_ns);
+        let (th_rx, om_rx, _) = rx.theta_omega_x(&y_rx);
+        let fn_ns = ns.ground_forces(t, &y_ns, &legs(t)).0;
+        let fn_rx = rx.ground_forces(t, &y_rx, &legs(t)).0;
+        d_th = d_th.max((th_ns - th_rx).abs());
+        d_om = d_om.max((om_ns - om_rx).abs());
+        d_fn = d_fn.max((fn_ns - fn_rx).abs());
+        th = th_ns;
+    }
+    (d_th, d_om, d_fn, th)
+}
+
+#[test]
+fn actuated_run_agrees_with_the_no_slip_model_within_a_milliradian() {
+    // Leg design B on Surface 2 (carpet): legs open in turn, 1 s apart, for 8 s; then coast.
+    let sched = Schedule {
+        t_start: 0.5,
+        period: 1.0,
+        dur: 0.4,
+        open: 1.0,
+        t_stop: 8.0,
+    };
+    let (d_th, d_om, d_fn, th) =
+        compare("B", "surface2", RelaxedSettings { friction_velocity: std::env::var("VEPS").map(|v| v.parse().unwrap()).unwrap_or(0.02), ..RelaxedSettings::default() }, 0.0, 10.0, move |t| sched.at(t));
+    println!(
+        "actuated B/surface2 10 s: theta end {th:.4} rad, max |dtheta| {d_th:.2e} rad, \
+         max |domega| {d_om:.2e} rad/s, max |dF_N| {d_fn:.3} N"
+    );
+    assert!(th.abs() > 1.0, "the run must actually roll (θ = {th})");
+    assert!(d_th < 1e-3, "chassis angle differs by {d_th} rad");
+}
+
+#[test]
+fn coasting_with_closed_legs_agrees() {
+    let legs = |_| LegMotion::default();
+    let (d_th, d_om, _, th) = compare("A", "surface1", RelaxedSettings::default(), 3.0, 3.0, legs);
+    println!("coast A/surface1 3 s: theta end {th:.4}, max |dtheta| {d_th:.2e}, |domega| {d_om:.2e}");
+    assert!(th > 5.0);
+    assert!(d_th < 1e-3 && d_om < 1e-3, "dθ {d_th}, dω {d_om}");
+}
