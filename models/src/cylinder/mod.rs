@@ -19,6 +19,7 @@
 
 pub mod geometry;
 pub mod noslip;
+pub mod relaxed;
 pub mod sim;
 
 use serde::{Deserialize, Serialize};
