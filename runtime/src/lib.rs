@@ -1,8 +1,10 @@
 //! `trrex`: an FMI 2.0 co-simulation master — FMU import (zip, XML, libloading), master
 //! algorithm, CSV results, SVG plots, and the rhai mission engine.
 
+pub mod cli;
 pub mod error;
 pub mod fmi;
 pub mod master;
+pub mod plot;
 pub mod results;
 pub mod script;

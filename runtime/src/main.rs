@@ -1,1 +1,5 @@
-fn main() {}
+//! The `trrex` command: see [`trrex::cli`].
+
+fn main() {
+    std::process::exit(trrex::cli::main());
+}

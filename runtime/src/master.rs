@@ -322,6 +322,21 @@ impl Master {
         self.interrupt.clone()
     }
 
+    /// Every variable name a supervisor can resolve: `fmu.var` always, plain `var` too when
+    /// only one FMU runs.
+    pub fn variable_names(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for s in &self.slots {
+            for v in &s.fmu.model_description().variables {
+                if self.slots.len() == 1 {
+                    out.push(v.name.clone());
+                }
+                out.push(format!("{}.{}", s.name, v.name));
+            }
+        }
+        out
+    }
+
     /// Instance names, in the order given to [`Master::new`].
     pub fn instance_names(&self) -> Vec<&str> {
         self.slots.iter().map(|s| s.name.as_str()).collect()
@@ -428,10 +443,17 @@ impl Master {
             .iter()
             .map(|&v| {
                 let var = self.var(v);
+                let md = self.slots[v.fmu].fmu.model_description();
+                let display = var.display_unit.as_ref().and_then(|d| {
+                    let unit = md.unit(var.unit.as_deref()?)?;
+                    let du = unit.display_units.iter().find(|u| &u.name == d)?;
+                    Some((du.name.clone(), du.factor, du.offset))
+                });
                 Column {
                     name: self.column_name(v),
                     unit: var.unit.clone(),
                     boolean: v.ty == VarType::Boolean,
+                    display,
                 }
             })
             .collect()

@@ -25,6 +25,9 @@ pub struct Column {
     pub unit: Option<String>,
     /// Boolean (written as 0/1).
     pub boolean: bool,
+    /// Display unit for plots: (name, factor, offset) with display = factor·value + offset.
+    /// The CSV keeps SI values, as FMPy does.
+    pub display: Option<(String, f64, f64)>,
 }
 
 /// Receives the rows of a run.

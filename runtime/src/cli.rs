@@ -1,0 +1,412 @@
+//! The `trrex` command line (clap derive), following FMPy's conventions where they exist:
+//! `trrex info <fmu>`, `trrex simulate <fmu> …`, `trrex run <script.rhai> --fmu <fmu> …`.
+//!
+//! Errors end the process with one line `trrex: error: …` and exit code 1 (2 for usage
+//! errors, from clap); Ctrl-C stops the run at the next communication point, flushes the
+//! results and exits with 130. A progress bar appears on stderr once a run has taken more
+//! than a second, never when stderr is not a terminal or `CI` is set.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+use clap::{Args, Parser, Subcommand};
+
+use crate::error::MasterError;
+use crate::fmi::instance::Fmu;
+use crate::fmi::model_description::{ModelDescription, Variable};
+use crate::master::{Experiment, Master, MasterOptions, RunSummary, Supervisor};
+use crate::plot::plot_svg;
+use crate::results::{CsvWriter, Recording, ResultSink, Tee};
+
+/// trrex: co-simulation of FMI 2.0 FMUs with rhai mission scripts.
+#[derive(Parser, Debug)]
+#[command(name = "trrex", version, about, long_about = None)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Show an FMU's model description: name, GUID, capabilities, default experiment, variables.
+    Info {
+        /// The .fmu file.
+        fmu: PathBuf,
+    },
+    /// Simulate an FMU (and optionally more instances connected to it) and write a CSV.
+    Simulate {
+        /// The .fmu file.
+        fmu: PathBuf,
+        /// Run options.
+        #[command(flatten)]
+        run: RunArgs,
+    },
+    /// Run a rhai mission script supervising an FMU.
+    Run {
+        /// The mission script (.rhai).
+        script: PathBuf,
+        /// The .fmu file the mission drives.
+        #[arg(long)]
+        fmu: PathBuf,
+        /// Run options.
+        #[command(flatten)]
+        run: RunArgs,
+    },
+}
+
+/// Options shared by `simulate` and `run`.
+#[derive(Args, Debug, Clone)]
+pub struct RunArgs {
+    /// Start time, s [default: DefaultExperiment startTime, else 0].
+    #[arg(long)]
+    pub start_time: Option<f64>,
+    /// Stop time, s [default: DefaultExperiment stopTime, else 1].
+    #[arg(long)]
+    pub stop_time: Option<f64>,
+    /// Communication step, s [default: DefaultExperiment stepSize, else (stop-start)/500].
+    #[arg(long, visible_alias = "output-interval")]
+    pub step: Option<f64>,
+    /// Result file (CSV) [default: <modelName>_out.csv].
+    #[arg(long, visible_alias = "output-file")]
+    pub out: Option<PathBuf>,
+    /// Set a parameter or start value before initialization: name=value (repeatable).
+    #[arg(long = "param", value_name = "NAME=VALUE")]
+    pub params: Vec<String>,
+    /// Set an input (held constant unless a script changes it): name=value (repeatable).
+    #[arg(long = "input", value_name = "NAME=VALUE")]
+    pub inputs: Vec<String>,
+    /// Variables to record, comma separated [default: all outputs].
+    #[arg(long, value_delimiter = ',')]
+    pub record: Vec<String>,
+    /// Also plot the recorded variables to an SVG file [default name: the CSV's, .svg].
+    #[arg(long, num_args = 0..=1, value_name = "FILE.svg")]
+    pub plot: Option<Option<PathBuf>>,
+    /// Name of the FMU's instance [default: its modelIdentifier].
+    #[arg(long)]
+    pub name: Option<String>,
+    /// Another FMU instance: name=path.fmu (repeatable); refer to its variables as name.var.
+    #[arg(long = "with", value_name = "NAME=FMU")]
+    pub with: Vec<String>,
+    /// Connect an output to an input: "a.y -> b.u" (repeatable).
+    #[arg(long = "connect", value_name = "\"A.OUT -> B.IN\"")]
+    pub connections: Vec<String>,
+    /// Relative tolerance for the FMUs' solvers (fmi2SetupExperiment).
+    #[arg(long)]
+    pub tolerance: Option<f64>,
+    /// Print all FMU log messages (and instantiate with loggingOn).
+    #[arg(long, visible_alias = "fmi-logging")]
+    pub verbose: bool,
+}
+
+/// Runs the CLI on the process arguments; returns the exit code.
+pub fn main() -> i32 {
+    let cli = Cli::parse();
+    match dispatch(cli) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("trrex: error: {e}");
+            1
+        }
+    }
+}
+
+fn dispatch(cli: Cli) -> Result<i32, MasterError> {
+    match cli.command {
+        Command::Info { fmu } => {
+            let fmu = Fmu::open(&fmu)?;
+            print!("{}", describe(fmu.model_description()));
+            Ok(0)
+        }
+        Command::Simulate { fmu, run } => simulate(&fmu, None, &run),
+        Command::Run { script, fmu, run } => simulate(&fmu, Some(&script), &run),
+    }
+}
+
+fn split_assignment(text: &str, what: &str) -> Result<(String, String), MasterError> {
+    text.split_once('=')
+        .map(|(n, v)| (n.trim().to_string(), v.to_string()))
+        .filter(|(n, _)| !n.is_empty())
+        .ok_or_else(|| MasterError::Config(format!("{what} '{text}' must read name=value")))
+}
+
+/// The experiment from the options, falling back on the model's DefaultExperiment.
+pub fn experiment(md: &ModelDescription, run: &RunArgs) -> Experiment {
+    let d = &md.default_experiment;
+    let start_time = run.start_time.or(d.start_time).unwrap_or(0.0);
+    let stop_time = run.stop_time.or(d.stop_time).unwrap_or(start_time + 1.0);
+    let step = run
+        .step
+        .or(d.step_size)
+        .unwrap_or((stop_time - start_time) / 500.0);
+    Experiment {
+        start_time,
+        stop_time,
+        step,
+        tolerance: run.tolerance.or(d.tolerance),
+    }
+}
+
+fn simulate(fmu_path: &Path, script: Option<&Path>, run: &RunArgs) -> Result<i32, MasterError> {
+    let fmu = Fmu::open(fmu_path)?;
+    let md = fmu.model_description();
+    let exp = experiment(md, run);
+    let name = run
+        .name
+        .clone()
+        .unwrap_or_else(|| md.co_simulation.model_identifier.clone());
+    let mut fmus = vec![(name, fmu.clone())];
+    for w in &run.with {
+        let (n, p) = split_assignment(w, "--with")?;
+        fmus.push((n, Fmu::open(Path::new(&p))?));
+    }
+    let options = MasterOptions {
+        verbose: run.verbose,
+        ..MasterOptions::default()
+    };
+    let mut master = Master::new(fmus, exp, options)?;
+    for c in &run.connections {
+        master.connect(c)?;
+    }
+    let mut mission = match script {
+        Some(path) => {
+            let mut m = crate::script::Mission::from_file(path)?;
+            m.set_variable_names(master.variable_names());
+            for (n, v) in m.parameters()? {
+                master.set_value(&n, &v)?;
+            }
+            Some(m)
+        }
+        None => None,
+    };
+    for a in run.params.iter().chain(&run.inputs) {
+        let (n, v) = split_assignment(a, "value")?;
+        master.set_value(&n, &v)?;
+    }
+    if !run.record.is_empty() {
+        master.record(&run.record)?;
+    }
+    let out = run
+        .out
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("{}_out.csv", md.model_name)));
+    let plot = run
+        .plot
+        .as_ref()
+        .map(|p| p.clone().unwrap_or_else(|| out.with_extension("svg")));
+    let title = match script {
+        Some(s) => format!("{} — {}", md.model_name, s.display()),
+        None => md.model_name.clone(),
+    };
+    let interrupt = master.interrupt_flag();
+    install_interrupt_handler(interrupt.clone());
+    let mut csv = CsvWriter::create(&out)?;
+    let mut rec = Recording::default();
+    let sup = mission.as_mut().map(|m| m as &mut dyn Supervisor);
+    let mut progress = Progress::new(&exp);
+    let result = if plot.is_some() {
+        let mut tee = Tee {
+            a: &mut csv,
+            b: &mut rec,
+        };
+        master.run(sup, &mut tee, &mut |t| progress.update(t))
+    } else {
+        master.run(sup, &mut csv as &mut dyn ResultSink, &mut |t| {
+            progress.update(t)
+        })
+    };
+    progress.finish();
+    drop(csv);
+    let plotted = match &plot {
+        Some(p) if !rec.time.is_empty() => plot_svg(&rec, p, &title).map(|()| Some(p.clone())),
+        _ => Ok(None),
+    };
+    let summary = result.map_err(|e| with_results_note(e, &out))?;
+    report(&summary, &out, plotted?.as_deref());
+    Ok(if interrupt.load(Ordering::Relaxed) { 130 } else { 0 })
+}
+
+fn with_results_note(e: MasterError, out: &Path) -> MasterError {
+    MasterError::Config(format!("{e} (results up to the failure are in {})", out.display()))
+}
+
+fn report(summary: &RunSummary, out: &Path, plot: Option<&Path>) {
+    let mut line = format!(
+        "trrex: {} steps to t = {} s",
+        summary.steps, summary.end_time
+    );
+    if summary.retried_steps > 0 {
+        line += &format!(" ({} discarded steps redone with smaller steps)", summary.retried_steps);
+    }
+    if let Some(reason) = &summary.stopped {
+        line += &format!("; stopped: {reason}");
+    }
+    line += &format!("; results: {}", out.display());
+    if let Some(p) = plot {
+        line += &format!("; plot: {}", p.display());
+    }
+    eprintln!("{line}");
+}
+
+fn install_interrupt_handler(flag: Arc<AtomicBool>) {
+    // A second Ctrl-C while the first is being handled quits at once.
+    let _ = ctrlc::set_handler(move || {
+        if flag.swap(true, Ordering::Relaxed) {
+            eprintln!("trrex: interrupted twice, quitting");
+            std::process::exit(130);
+        }
+    });
+}
+
+/// A progress bar shown only for runs longer than a second, on a terminal, outside CI.
+struct Progress {
+    bar: Option<indicatif::ProgressBar>,
+    started: Instant,
+    enabled: bool,
+    exp: Experiment,
+}
+
+impl Progress {
+    fn new(exp: &Experiment) -> Self {
+        let enabled = std::io::stderr().is_terminal() && std::env::var_os("CI").is_none();
+        Self {
+            bar: None,
+            started: Instant::now(),
+            enabled,
+            exp: *exp,
+        }
+    }
+
+    fn update(&mut self, t: f64) {
+        if !self.enabled {
+            return;
+        }
+        let permille = |t: f64| {
+            ((t - self.exp.start_time) / (self.exp.stop_time - self.exp.start_time) * 1000.0)
+                .clamp(0.0, 1000.0) as u64
+        };
+        if self.bar.is_none() && self.started.elapsed() > Duration::from_secs(1) {
+            let bar = indicatif::ProgressBar::new(1000);
+            if let Ok(style) = indicatif::ProgressStyle::with_template(
+                "{bar:40} {percent:>3}% t = {msg} s, {elapsed} elapsed, ~{eta} left",
+            ) {
+                bar.set_style(style);
+            }
+            self.bar = Some(bar);
+        }
+        if let Some(bar) = &self.bar {
+            bar.set_position(permille(t));
+            bar.set_message(format!("{t:.3}"));
+        }
+    }
+
+    fn finish(&mut self) {
+        if let Some(bar) = self.bar.take() {
+            bar.finish_and_clear();
+        }
+    }
+}
+
+/// The text of `trrex info`.
+pub fn describe(md: &ModelDescription) -> String {
+    let cs = &md.co_simulation;
+    let flags = [
+        ("canHandleVariableCommunicationStepSize", cs.can_handle_variable_communication_step_size),
+        ("canGetAndSetFMUstate", cs.can_get_and_set_fmu_state),
+        ("canSerializeFMUstate", cs.can_serialize_fmu_state),
+        ("providesDirectionalDerivative", cs.provides_directional_derivative),
+        ("canInterpolateInputs", cs.can_interpolate_inputs),
+        ("canRunAsynchronuously", cs.can_run_asynchronuously),
+        ("canBeInstantiatedOnlyOncePerProcess", cs.can_be_instantiated_only_once_per_process),
+        ("canNotUseMemoryManagementFunctions", cs.can_not_use_memory_management_functions),
+        ("needsExecutionTool", cs.needs_execution_tool),
+    ];
+    let on: Vec<&str> = flags.iter().filter(|f| f.1).map(|f| f.0).collect();
+    let opt = |x: Option<f64>, unit: &str| x.map_or("-".to_string(), |v| format!("{v}{unit}"));
+    let d = &md.default_experiment;
+    let mut s = String::new();
+    s += &format!("Model name:        {}\n", md.model_name);
+    s += &format!("FMI version:       {} (co-simulation{})\n", md.fmi_version,
+        if md.has_model_exchange { ", model exchange" } else { "" });
+    s += &format!("GUID:              {}\n", md.guid);
+    s += &format!("Model identifier:  {}\n", cs.model_identifier);
+    if let Some(desc) = &md.description {
+        s += &format!("Description:       {desc}\n");
+    }
+    if let Some(tool) = &md.generation_tool {
+        s += &format!("Generation tool:   {tool}\n");
+    }
+    s += &format!("Capabilities:      {}\n", if on.is_empty() { "-".into() } else { on.join(", ") });
+    s += &format!(
+        "Default experiment: start {}, stop {}, step {}, tolerance {}\n",
+        opt(d.start_time, " s"),
+        opt(d.stop_time, " s"),
+        opt(d.step_size, " s"),
+        opt(d.tolerance, "")
+    );
+    if !md.log_categories.is_empty() {
+        let cats: Vec<&str> = md.log_categories.iter().map(|c| c.name.as_str()).collect();
+        s += &format!("Log categories:    {}\n", cats.join(", "));
+    }
+    s += &format!("\nVariables ({}):\n", md.variables.len());
+    s += &variable_table(&md.variables);
+    s
+}
+
+fn variable_table(vars: &[Variable]) -> String {
+    let header = ["name", "causality", "variability", "type", "unit", "start", "description"];
+    let rows: Vec<[String; 7]> = vars
+        .iter()
+        .map(|v| {
+            let unit = match (&v.unit, &v.display_unit) {
+                (Some(u), Some(d)) if d != u => format!("{u} ({d})"),
+                (Some(u), _) => u.clone(),
+                _ => String::new(),
+            };
+            [
+                v.name.clone(),
+                camel(&format!("{:?}", v.causality)),
+                camel(&format!("{:?}", v.variability)),
+                v.ty.name().to_string(),
+                unit,
+                v.start.as_ref().map_or(String::new(), |x| x.to_string()),
+                v.description.clone().unwrap_or_default(),
+            ]
+        })
+        .collect();
+    let mut width = header.map(str::len);
+    for r in &rows {
+        for (w, c) in width.iter_mut().zip(r) {
+            *w = (*w).max(c.chars().count());
+        }
+    }
+    let line = |cells: &[String]| {
+        let mut l = String::from("  ");
+        for (i, c) in cells.iter().enumerate() {
+            if i + 1 == cells.len() {
+                l += c;
+            } else {
+                l += &format!("{c:<w$}  ", w = width[i]);
+            }
+        }
+        l.trim_end().to_string() + "\n"
+    };
+    let mut s = line(&header.map(String::from));
+    for r in &rows {
+        s += &line(r);
+    }
+    s
+}
+
+/// `CalculatedParameter` → `calculatedParameter` (the XML spelling).
+fn camel(debug: &str) -> String {
+    let mut c = debug.chars();
+    match c.next() {
+        Some(f) => f.to_lowercase().collect::<String>() + c.as_str(),
+        None => String::new(),
+    }
+}

@@ -1,0 +1,196 @@
+//! SVG plot of a [`Recording`]: one panel per physical unit (variables sharing a unit share
+//! a panel and its y axis), Booleans together in a 0/1 panel, time on a common x axis.
+//!
+//! Values are shown in the variable's display unit when the model declares one (an angle in
+//! `rad` with display unit `deg` is plotted in degrees), the axis label says which unit.
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use crate::error::MasterError;
+use crate::results::Recording;
+
+/// Pixel width of the figure.
+const WIDTH: u32 = 1100;
+/// Pixel height of one panel.
+const PANEL_HEIGHT: u32 = 260;
+
+/// One panel: a y-axis label and the (column index, legend) pairs drawn on it.
+struct Panel {
+    y_label: String,
+    scale: (f64, f64),
+    series: Vec<(usize, String)>,
+}
+
+/// Groups the columns into panels, keeping the order of first appearance.
+fn panels(rec: &Recording) -> Vec<Panel> {
+    let mut out: Vec<(String, Panel)> = Vec::new();
+    for (j, c) in rec.columns.iter().enumerate() {
+        let (key, label, scale) = if c.boolean {
+            ("<bool>".to_string(), "flag (0/1)".to_string(), (1.0, 0.0))
+        } else if let Some((name, factor, offset)) = &c.display {
+            (format!("d:{name}"), format!("[{name}]"), (*factor, *offset))
+        } else if let Some(u) = &c.unit {
+            (format!("u:{u}"), format!("[{u}]"), (1.0, 0.0))
+        } else {
+            // Without a unit nothing says two variables are comparable: one panel each.
+            (format!("n:{j}"), format!("{} [-]", c.name), (1.0, 0.0))
+        };
+        match out.iter_mut().find(|(k, _)| *k == key) {
+            Some((_, p)) => p.series.push((j, c.name.clone())),
+            None => out.push((
+                key,
+                Panel {
+                    y_label: label,
+                    scale,
+                    series: vec![(j, c.name.clone())],
+                },
+            )),
+        }
+    }
+    out.into_iter().map(|(_, p)| p).collect()
+}
+
+/// Writes the recorded variables against time to an SVG file.
+pub fn plot_svg(rec: &Recording, path: &Path, title: &str) -> Result<(), MasterError> {
+    if rec.columns.is_empty() || rec.time.is_empty() {
+        return Err(MasterError::Results("nothing was recorded to plot".into()));
+    }
+    let panels = panels(rec);
+    let height = PANEL_HEIGHT * panels.len() as u32 + 40;
+    let root = SVGBackend::new(path, (WIDTH, height)).into_drawing_area();
+    let err = |e: &dyn std::fmt::Display| {
+        MasterError::Results(format!("plotting {}: {e}", path.display()))
+    };
+    root.fill(&WHITE).map_err(|e| err(&e))?;
+    let root = root
+        .titled(title, ("sans-serif", 22))
+        .map_err(|e| err(&e))?;
+    let areas = root.split_evenly((panels.len(), 1));
+    let (t0, t1) = time_range(&rec.time);
+    for (panel, area) in panels.iter().zip(areas.iter()) {
+        draw_panel(rec, panel, area, (t0, t1)).map_err(|e| err(&e))?;
+    }
+    root.present().map_err(|e| err(&e))?;
+    Ok(())
+}
+
+fn time_range(t: &[f64]) -> (f64, f64) {
+    let (a, b) = (t[0], *t.last().expect("non-empty"));
+    if b > a {
+        (a, b)
+    } else {
+        (a - 0.5, a + 0.5)
+    }
+}
+
+/// Smallest and largest finite value of the panel's series, padded by 5 %.
+fn value_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(v), h.max(v)));
+    if !lo.is_finite() {
+        return (-1.0, 1.0);
+    }
+    let span = hi - lo;
+    let pad = if span > 0.0 { 0.05 * span } else { 0.5 * lo.abs().max(1.0) };
+    (lo - pad, hi + pad)
+}
+
+fn draw_panel<DB: DrawingBackend>(
+    rec: &Recording,
+    panel: &Panel,
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    (t0, t1): (f64, f64),
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let (factor, offset) = panel.scale;
+    let shown = |j: usize| rec.values[j].iter().map(move |v| factor * v + offset);
+    let (y0, y1) = value_range(panel.series.iter().flat_map(|(j, _)| shown(*j)));
+    let mut chart = ChartBuilder::on(area)
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(70)
+        .build_cartesian_2d(t0..t1, y0..y1)?;
+    chart
+        .configure_mesh()
+        .x_desc("time [s]")
+        .y_desc(panel.y_label.as_str())
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 15))
+        .draw()?;
+    for (n, (j, name)) in panel.series.iter().enumerate() {
+        let color = Palette99::pick(n).to_rgba();
+        let points = rec.time.iter().copied().zip(shown(*j));
+        chart
+            .draw_series(LineSeries::new(points, color.stroke_width(2)))?
+            .label(name.as_str())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .draw()?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::results::{Column, ResultSink};
+
+    fn col(name: &str, unit: Option<&str>, boolean: bool) -> Column {
+        Column {
+            name: name.into(),
+            unit: unit.map(Into::into),
+            boolean,
+            display: None,
+        }
+    }
+
+    #[test]
+    fn panels_group_by_unit_and_booleans() {
+        let mut rec = Recording::default();
+        let mut theta = col("theta", Some("rad"), false);
+        theta.display = Some(("deg".into(), 180.0 / std::f64::consts::PI, 0.0));
+        let cols = [
+            theta,
+            col("F_N", Some("N"), false),
+            col("slipping", None, true),
+            col("F_fr", Some("N"), false),
+            col("stalled", None, true),
+            col("ratio", None, false),
+        ];
+        rec.begin(&cols).unwrap();
+        let p = panels(&rec);
+        let labels: Vec<&str> = p.iter().map(|p| p.y_label.as_str()).collect();
+        assert_eq!(labels, ["[deg]", "[N]", "flag (0/1)", "ratio [-]"]);
+        assert_eq!(p[1].series.iter().map(|s| s.0).collect::<Vec<_>>(), [1, 3]);
+        assert!((p[0].scale.0 - 57.29577951308232).abs() < 1e-12);
+    }
+
+    #[test]
+    fn svg_has_labels_and_series() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut rec = Recording::default();
+        rec.begin(&[col("x", Some("m"), false), col("moving", None, true)])
+            .unwrap();
+        for i in 0..50 {
+            let t = i as f64 * 0.1;
+            rec.row(t, &[t * t, (i % 2) as f64]).unwrap();
+        }
+        let path = dir.path().join("p.svg");
+        plot_svg(&rec, &path, "test run").unwrap();
+        // plotters writes each text on its own line between the tags.
+        let svg = std::fs::read_to_string(&path).unwrap().replace('\n', "");
+        for needle in ["<svg", "time [s]", "[m]", "flag (0/1)", "test run", ">x<", ">moving<"] {
+            assert!(svg.contains(needle), "missing {needle}");
+        }
+        assert!(svg.matches("<polyline").count() >= 2);
+        let empty = Recording::default();
+        assert!(plot_svg(&empty, &path, "x").is_err());
+    }
+}
