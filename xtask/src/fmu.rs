@@ -1,10 +1,249 @@
-//! STUB: `cargo xtask fmu` (to be written).
+//! `cargo xtask fmu` — build the FMU crates in release and package each as
+//! `target/fmu/<modelIdentifier>.fmu`.
+//!
+//! Generic over [`FMUS`]: each [`FmuSpec`] names the crate, its `modelIdentifier` (the
+//! cdylib's file stem), the small binary of the same crate that prints the
+//! modelDescription.xml generated from the crate's variable table (so the XML in the zip is
+//! the one the binary checks its GUID against), and the folders copied into `resources/`.
+//!
+//! Archive layout (FMI 2.0 §2.3): `modelDescription.xml` at the root,
+//! `binaries/linux64/<modelIdentifier>.so` (the `lib` prefix dropped), `resources/…`;
+//! deflate, forward slashes, no links, fixed timestamps (same inputs → same bytes).
+//! The archive is written next to its final name and renamed, so a reader never sees half a zip.
+
+use crate::workspace::{self, cargo};
+use anyhow::{bail, ensure, Context};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use zip::write::SimpleFileOptions;
+use zip::{CompressionMethod, DateTime, ZipWriter};
+
+/// One FMU to build and package.
+#[derive(Clone, Copy, Debug)]
+pub struct FmuSpec {
+    /// Cargo package name of the FMU crate.
+    pub package: &'static str,
+    /// `modelIdentifier`: file stem of the cdylib and of the `.fmu`.
+    pub model_identifier: &'static str,
+    /// Binary of the same package printing modelDescription.xml on stdout.
+    pub xml_bin: &'static str,
+    /// Folders (relative to the workspace root) whose files go into `resources/`.
+    pub resources: &'static [&'static str],
+}
+
+/// Every FMU of the project (the spherical rover, lunar architectures and tracked vehicle
+/// add their line here).
+pub const FMUS: &[FmuSpec] = &[FmuSpec {
+    package: "trrex-cylinder-fmu",
+    model_identifier: "trrex_cylinder",
+    xml_bin: "trrex_cylinder_xml",
+    resources: &["models/params"],
+}];
 
 /// Options of `cargo xtask fmu`.
-#[derive(clap::Args, Default)]
-pub struct Args {}
+#[derive(clap::Args, Default, Debug)]
+pub struct Args {
+    /// Package only these FMUs (model identifiers); all when empty.
+    #[arg(long = "only")]
+    pub only: Vec<String>,
+}
 
-/// Runs `cargo xtask fmu`.
-pub fn run(_args: &Args) -> anyhow::Result<()> {
-    anyhow::bail!("cargo xtask fmu is not written yet")
+/// Runs `cargo xtask fmu`; returns the paths of the `.fmu` files written.
+pub fn run(args: &Args) -> anyhow::Result<Vec<PathBuf>> {
+    let specs = selected(args)?;
+    build(&specs)?;
+    let out_dir = workspace::fmu_dir();
+    std::fs::create_dir_all(&out_dir).with_context(|| format!("creating {}", out_dir.display()))?;
+    let mut written = Vec::new();
+    for spec in specs {
+        let path = package(&spec, &out_dir)?;
+        println!("xtask fmu: wrote {}", path.display());
+        written.push(path);
+    }
+    Ok(written)
+}
+
+fn selected(args: &Args) -> anyhow::Result<Vec<FmuSpec>> {
+    for name in &args.only {
+        ensure!(
+            FMUS.iter().any(|s| s.model_identifier == name),
+            "unknown FMU `{name}` (known: {})",
+            FMUS.iter()
+                .map(|s| s.model_identifier)
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
+    Ok(FMUS
+        .iter()
+        .filter(|s| args.only.is_empty() || args.only.iter().any(|n| n == s.model_identifier))
+        .copied()
+        .collect())
+}
+
+/// One `cargo build --release` for every selected crate's library and XML binary.
+fn build(specs: &[FmuSpec]) -> anyhow::Result<()> {
+    let mut cmd = cargo();
+    cmd.args(["build", "--release", "--lib"]);
+    for s in specs {
+        cmd.args(["-p", s.package, "--bin", s.xml_bin]);
+    }
+    workspace::run(&mut cmd)
+}
+
+/// Where cargo puts release artifacts (honours CARGO_TARGET_DIR, relative to the root).
+fn release_dir() -> PathBuf {
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .map(|p| {
+            if p.is_absolute() {
+                p
+            } else {
+                workspace::root().join(p)
+            }
+        })
+        .unwrap_or_else(workspace::target);
+    target.join("release")
+}
+
+/// modelDescription.xml as printed by the crate's XML binary.
+fn model_description(spec: &FmuSpec) -> anyhow::Result<String> {
+    let bin = release_dir().join(spec.xml_bin);
+    let out = std::process::Command::new(&bin)
+        .output()
+        .with_context(|| format!("running {}", bin.display()))?;
+    ensure!(
+        out.status.success(),
+        "{} failed: {}",
+        bin.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let xml = String::from_utf8(out.stdout).context("modelDescription.xml is not UTF-8")?;
+    ensure!(
+        xml.contains(&format!("modelIdentifier=\"{}\"", spec.model_identifier)),
+        "{} printed a model description without modelIdentifier=\"{}\"",
+        bin.display(),
+        spec.model_identifier
+    );
+    Ok(xml)
+}
+
+/// Writes `<out_dir>/<modelIdentifier>.fmu`.
+fn package(spec: &FmuSpec, out_dir: &Path) -> anyhow::Result<PathBuf> {
+    let xml = model_description(spec)?;
+    let lib = release_dir().join(format!("lib{}.so", spec.model_identifier));
+    let lib_bytes = std::fs::read(&lib).with_context(|| format!("reading {}", lib.display()))?;
+    let mut resources = Vec::new();
+    for dir in spec.resources {
+        collect_files(&workspace::root().join(dir), "", &mut resources)?;
+    }
+    resources.sort();
+    if let Some(dup) = resources.windows(2).find(|w| w[0].0 == w[1].0) {
+        bail!("two resource files map to resources/{}", dup[0].0);
+    }
+
+    let final_path = out_dir.join(format!("{}.fmu", spec.model_identifier));
+    let tmp_path = out_dir.join(format!(".{}.fmu.tmp", spec.model_identifier));
+    let file = std::fs::File::create(&tmp_path)
+        .with_context(|| format!("creating {}", tmp_path.display()))?;
+    let mut zip = ZipWriter::new(file);
+    let opts = |mode: u32| {
+        SimpleFileOptions::default()
+            .compression_method(CompressionMethod::Deflated)
+            .last_modified_time(DateTime::default())
+            .unix_permissions(mode)
+    };
+    let mut add = |name: &str, bytes: &[u8], mode: u32| -> anyhow::Result<()> {
+        zip.start_file(name, opts(mode))
+            .with_context(|| format!("adding {name}"))?;
+        zip.write_all(bytes)
+            .with_context(|| format!("writing {name}"))?;
+        Ok(())
+    };
+    add("modelDescription.xml", xml.as_bytes(), 0o644)?;
+    add(
+        &format!("binaries/linux64/{}.so", spec.model_identifier),
+        &lib_bytes,
+        0o755,
+    )?;
+    for (name, src) in &resources {
+        let bytes = std::fs::read(src).with_context(|| format!("reading {}", src.display()))?;
+        add(&format!("resources/{name}"), &bytes, 0o644)?;
+    }
+    zip.finish().context("finishing the zip")?;
+    std::fs::rename(&tmp_path, &final_path)
+        .with_context(|| format!("renaming to {}", final_path.display()))?;
+    Ok(final_path)
+}
+
+/// Regular files under `dir` as (zip-relative name with `/`, source path); links are refused.
+fn collect_files(dir: &Path, prefix: &str, out: &mut Vec<(String, PathBuf)>) -> anyhow::Result<()> {
+    let entries = std::fs::read_dir(dir).with_context(|| format!("reading {}", dir.display()))?;
+    for entry in entries {
+        let entry = entry?;
+        let path = entry.path();
+        let kind = entry.file_type()?;
+        let name = entry
+            .file_name()
+            .into_string()
+            .map_err(|n| anyhow::anyhow!("resource file name {n:?} is not UTF-8"))?;
+        ensure!(
+            !name.contains('\\'),
+            "resource file name `{name}` contains a backslash"
+        );
+        let rel = format!("{prefix}{name}");
+        if kind.is_symlink() {
+            bail!("{} is a link; FMU archives hold no links", path.display());
+        } else if kind.is_dir() {
+            collect_files(&path, &format!("{rel}/"), out)?;
+        } else if kind.is_file() {
+            out.push((rel, path));
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn specs_are_consistent() {
+        for (i, s) in FMUS.iter().enumerate() {
+            assert!(FMUS[..i]
+                .iter()
+                .all(|o| o.model_identifier != s.model_identifier));
+            assert!(!s.model_identifier.starts_with("lib"));
+            for dir in s.resources {
+                assert!(workspace::root().join(dir).is_dir(), "{dir}");
+            }
+        }
+    }
+
+    #[test]
+    fn unknown_names_are_refused() {
+        let args = Args {
+            only: vec!["nope".into()],
+        };
+        assert!(selected(&args)
+            .unwrap_err()
+            .to_string()
+            .contains("trrex_cylinder"));
+        assert_eq!(selected(&Args::default()).unwrap().len(), FMUS.len());
+    }
+
+    #[test]
+    fn resources_are_collected_with_forward_slashes() {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::create_dir(dir.path().join("sub")).unwrap();
+        std::fs::write(dir.path().join("a.toml"), "x").unwrap();
+        std::fs::write(dir.path().join("sub/b.toml"), "y").unwrap();
+        let mut files = Vec::new();
+        collect_files(dir.path(), "", &mut files).unwrap();
+        files.sort();
+        let names: Vec<&str> = files.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(names, ["a.toml", "sub/b.toml"]);
+        std::os::unix::fs::symlink(dir.path().join("a.toml"), dir.path().join("link")).unwrap();
+        assert!(collect_files(dir.path(), "", &mut Vec::new()).is_err());
+    }
 }

@@ -1,0 +1,249 @@
+//! [`CylinderFmu`]: the cylinder simulation behind the FMI variable table.
+//!
+//! Life cycle: parameters and inputs are stored as they are set; the
+//! `trrex_models::cylinder::Simulation` is built from the effective parameters at
+//! `fmi2EnterInitializationMode` (so outputs can be read in Initialization Mode) and built
+//! again at `fmi2ExitInitializationMode` (exact parameters may still change in between). From
+//! then on inputs go straight to the simulation and `fmi2DoStep` is `advance_to(t + h)`.
+//!
+//! The FMU state is the whole struct: a clone for `fmi2GetFMUstate`, postcard bytes for
+//! serialization (the simulation's own serde snapshot, bit-exact).
+
+use crate::params::{Override, ParamLayers};
+use crate::physics;
+use crate::variables::{self, vr};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use trrex_fmi2::{DefaultExperiment, FmuModel, ModelInfo, StepOutcome, Variable};
+use trrex_models::cylinder::{Outputs, Simulation};
+
+/// The exported model.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct CylinderFmu {
+    /// The resources folder (not part of a serialized state: a restored state keeps the
+    /// restoring instance's folder).
+    #[serde(skip)]
+    resources: Option<PathBuf>,
+    params: ParamLayers,
+    leg_cmd: [f64; 4],
+    actuate: bool,
+    sim: Option<Simulation>,
+    /// Experiment start time, s: the simulation's own clock starts at 0 there.
+    start_time: f64,
+    /// Why the simulation could not be built from the current parameters.
+    build_error: Option<String>,
+}
+
+impl CylinderFmu {
+    /// The running simulation (after initialization).
+    pub fn simulation(&self) -> Option<&Simulation> {
+        self.sim.as_ref()
+    }
+
+    fn rebuild(&mut self) -> Result<(), String> {
+        match physics::build(self.params.effective(), self.leg_cmd, self.actuate) {
+            Ok(sim) => {
+                self.sim = Some(sim);
+                self.build_error = None;
+                Ok(())
+            }
+            Err(e) => {
+                self.sim = None;
+                self.build_error = Some(e.clone());
+                Err(e)
+            }
+        }
+    }
+
+    fn outputs(&self, var: &Variable) -> Result<Outputs, String> {
+        match (&self.sim, &self.build_error) {
+            (Some(sim), _) => Ok(physics::outputs(sim)),
+            (None, Some(e)) => Err(format!("`{}` is not available: {e}", var.name)),
+            (None, None) => Err(format!(
+                "`{}` is available from fmi2EnterInitializationMode on",
+                var.name
+            )),
+        }
+    }
+}
+
+/// Leg index 0..4 of `r` in the group starting at `base`.
+fn leg(r: u32, base: u32) -> Option<usize> {
+    (base..base + 4).contains(&r).then(|| (r - base) as usize)
+}
+
+impl FmuModel for CylinderFmu {
+    const INFO: ModelInfo = ModelInfo {
+        model_name: "trrex_cylinder",
+        model_identifier: "trrex_cylinder",
+        description: "Cylindrical (planar) TRREx: actuated rolling by leg motion, no-slip \
+                      Newton-Euler or constraint-relaxation model, event-driven leg controller, \
+                      slip / ground-interference / stall monitors",
+        version: "0.1.0",
+        author: "TRREx co-simulation project",
+        license: "MIT OR Apache-2.0",
+        default_experiment: DefaultExperiment {
+            start_time: 0.0,
+            stop_time: 30.0,
+            step_size: 1e-3,
+            tolerance: None,
+        },
+    };
+
+    fn variables() -> &'static [Variable] {
+        variables::table()
+    }
+
+    fn instantiate(resources: Option<&Path>) -> Result<Self, String> {
+        Ok(Self {
+            resources: resources.map(Path::to_path_buf),
+            params: ParamLayers::default(),
+            leg_cmd: [0.0; 4],
+            actuate: false,
+            sim: None,
+            start_time: 0.0,
+            build_error: None,
+        })
+    }
+
+    fn get_real(&self, var: &Variable) -> Result<f64, String> {
+        if let Some(v) = self.params.effective().real(var.vr) {
+            return Ok(v);
+        }
+        if let Some(j) = leg(var.vr, vr::LEG_CMD) {
+            return Ok(self.leg_cmd[j]);
+        }
+        let o = self.outputs(var)?;
+        if let Some(j) = leg(var.vr, vr::LEG_GAMMA) {
+            return Ok(o.gamma[j]);
+        }
+        if let Some(j) = leg(var.vr, vr::LEG_GAMMA_DOT) {
+            return Ok(o.gamma_dot[j]);
+        }
+        Ok(match var.vr {
+            vr::THETA => o.theta,
+            vr::OMEGA => o.omega,
+            vr::X => o.x,
+            vr::F_N => o.f_n,
+            vr::F_FR => o.f_fr,
+            vr::SLIP_RATIO => o.slip_ratio,
+            vr::ENERGY => o.energy,
+            _ => return Err(format!("`{}` is not a Real of trrex_cylinder", var.name)),
+        })
+    }
+
+    fn set_real(&mut self, var: &Variable, value: f64) -> Result<(), String> {
+        if let Some(j) = leg(var.vr, vr::LEG_CMD) {
+            if let Some(sim) = &mut self.sim {
+                physics::set_leg_command(sim, j, value)?;
+            }
+            self.leg_cmd[j] = value;
+            return Ok(());
+        }
+        self.params.set(Override::Real(var.vr, value))
+    }
+
+    fn get_integer(&self, var: &Variable) -> Result<i32, String> {
+        let p = self.params.effective();
+        Ok(match var.vr {
+            vr::CONTROLLER => p.controller,
+            vr::FORMULATION => p.formulation,
+            vr::PROFILE => p.profile,
+            vr::DIRECTION => p.direction,
+            vr::RHS_EVALUATIONS => {
+                let sim = self
+                    .sim
+                    .as_ref()
+                    .ok_or_else(|| self.outputs(var).unwrap_err())?;
+                i32::try_from(physics::rhs_evaluations(sim)).unwrap_or(i32::MAX)
+            }
+            _ => {
+                return Err(format!(
+                    "`{}` is not an Integer of trrex_cylinder",
+                    var.name
+                ))
+            }
+        })
+    }
+
+    fn set_integer(&mut self, var: &Variable, value: i32) -> Result<(), String> {
+        if var.vr == vr::DIRECTION && value == 0 {
+            return Err("`direction` must be +1 or -1, got 0".into());
+        }
+        self.params.set(Override::Integer(var.vr, value))
+    }
+
+    fn get_boolean(&self, var: &Variable) -> Result<bool, String> {
+        if var.vr == vr::ACTUATE {
+            return Ok(self.actuate);
+        }
+        let o = self.outputs(var)?;
+        Ok(match var.vr {
+            vr::SLIPPING => o.slipping,
+            vr::INTERFERENCE => o.interference,
+            vr::STALLED => o.stalled,
+            _ => return Err(format!("`{}` is not a Boolean of trrex_cylinder", var.name)),
+        })
+    }
+
+    fn set_boolean(&mut self, var: &Variable, value: bool) -> Result<(), String> {
+        if var.vr != vr::ACTUATE {
+            return Err(format!("`{}` cannot be set", var.name));
+        }
+        if let Some(sim) = &mut self.sim {
+            physics::set_actuate(sim, value);
+        }
+        self.actuate = value;
+        Ok(())
+    }
+
+    fn get_string(&self, var: &Variable) -> Result<String, String> {
+        match var.vr {
+            vr::PARAMETER_SET => Ok(self.params.parameter_set.clone()),
+            _ => Err(format!("`{}` is not a String of trrex_cylinder", var.name)),
+        }
+    }
+
+    fn set_string(&mut self, var: &Variable, value: &str) -> Result<(), String> {
+        match var.vr {
+            vr::PARAMETER_SET => self
+                .params
+                .set_parameter_set(value, self.resources.as_deref()),
+            _ => Err(format!("`{}` is not a String of trrex_cylinder", var.name)),
+        }
+    }
+
+    fn enter_initialization(&mut self, start_time: f64) -> Result<(), String> {
+        self.start_time = start_time;
+        // A failure here is reported when reading outputs or at exit, where parameters that
+        // are still wrong become an error: exact parameters may be corrected in between.
+        let _ = self.rebuild();
+        Ok(())
+    }
+
+    fn exit_initialization(&mut self) -> Result<(), String> {
+        self.rebuild()
+    }
+
+    fn do_step(&mut self, t: f64, h: f64) -> StepOutcome {
+        let Some(sim) = &mut self.sim else {
+            return StepOutcome::Error("no simulation (not initialized)".into());
+        };
+        match physics::advance(sim, t + h - self.start_time) {
+            Ok(()) => StepOutcome::Complete,
+            Err(physics::StepFailure::Discard { time, message }) => StepOutcome::Discard {
+                last_successful_time: time + self.start_time,
+                message,
+            },
+            Err(physics::StepFailure::Error(message)) => StepOutcome::Error(message),
+        }
+    }
+
+    fn serialize(&self) -> Result<Vec<u8>, String> {
+        postcard::to_stdvec(self).map_err(|e| format!("serializing the FMU state: {e}"))
+    }
+
+    fn deserialize(bytes: &[u8]) -> Result<Self, String> {
+        postcard::from_bytes(bytes).map_err(|e| format!("deserializing the FMU state: {e}"))
+    }
+}
