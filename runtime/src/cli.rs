@@ -63,10 +63,10 @@ pub enum Command {
 #[derive(Args, Debug, Clone)]
 pub struct RunArgs {
     /// Start time, s [default: DefaultExperiment startTime, else 0].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub start_time: Option<f64>,
     /// Stop time, s [default: DefaultExperiment stopTime, else 1].
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub stop_time: Option<f64>,
     /// Communication step, s [default: DefaultExperiment stepSize, else (stop-start)/500].
     #[arg(long, visible_alias = "output-interval")]
@@ -227,11 +227,18 @@ fn simulate(fmu_path: &Path, script: Option<&Path>, run: &RunArgs) -> Result<i32
     };
     let summary = result.map_err(|e| with_results_note(e, &out))?;
     report(&summary, &out, plotted?.as_deref());
-    Ok(if interrupt.load(Ordering::Relaxed) { 130 } else { 0 })
+    Ok(if interrupt.load(Ordering::Relaxed) {
+        130
+    } else {
+        0
+    })
 }
 
 fn with_results_note(e: MasterError, out: &Path) -> MasterError {
-    MasterError::Config(format!("{e} (results up to the failure are in {})", out.display()))
+    MasterError::Config(format!(
+        "{e} (results up to the failure are in {})",
+        out.display()
+    ))
 }
 
 fn report(summary: &RunSummary, out: &Path, plot: Option<&Path>) {
@@ -240,7 +247,10 @@ fn report(summary: &RunSummary, out: &Path, plot: Option<&Path>) {
         summary.steps, summary.end_time
     );
     if summary.retried_steps > 0 {
-        line += &format!(" ({} discarded steps redone with smaller steps)", summary.retried_steps);
+        line += &format!(
+            " ({} discarded steps redone with smaller steps)",
+            summary.retried_steps
+        );
     }
     if let Some(reason) = &summary.stopped {
         line += &format!("; stopped: {reason}");
@@ -315,14 +325,26 @@ impl Progress {
 pub fn describe(md: &ModelDescription) -> String {
     let cs = &md.co_simulation;
     let flags = [
-        ("canHandleVariableCommunicationStepSize", cs.can_handle_variable_communication_step_size),
+        (
+            "canHandleVariableCommunicationStepSize",
+            cs.can_handle_variable_communication_step_size,
+        ),
         ("canGetAndSetFMUstate", cs.can_get_and_set_fmu_state),
         ("canSerializeFMUstate", cs.can_serialize_fmu_state),
-        ("providesDirectionalDerivative", cs.provides_directional_derivative),
+        (
+            "providesDirectionalDerivative",
+            cs.provides_directional_derivative,
+        ),
         ("canInterpolateInputs", cs.can_interpolate_inputs),
         ("canRunAsynchronuously", cs.can_run_asynchronuously),
-        ("canBeInstantiatedOnlyOncePerProcess", cs.can_be_instantiated_only_once_per_process),
-        ("canNotUseMemoryManagementFunctions", cs.can_not_use_memory_management_functions),
+        (
+            "canBeInstantiatedOnlyOncePerProcess",
+            cs.can_be_instantiated_only_once_per_process,
+        ),
+        (
+            "canNotUseMemoryManagementFunctions",
+            cs.can_not_use_memory_management_functions,
+        ),
         ("needsExecutionTool", cs.needs_execution_tool),
     ];
     let on: Vec<&str> = flags.iter().filter(|f| f.1).map(|f| f.0).collect();
@@ -330,8 +352,15 @@ pub fn describe(md: &ModelDescription) -> String {
     let d = &md.default_experiment;
     let mut s = String::new();
     s += &format!("Model name:        {}\n", md.model_name);
-    s += &format!("FMI version:       {} (co-simulation{})\n", md.fmi_version,
-        if md.has_model_exchange { ", model exchange" } else { "" });
+    s += &format!(
+        "FMI version:       {} (co-simulation{})\n",
+        md.fmi_version,
+        if md.has_model_exchange {
+            ", model exchange"
+        } else {
+            ""
+        }
+    );
     s += &format!("GUID:              {}\n", md.guid);
     s += &format!("Model identifier:  {}\n", cs.model_identifier);
     if let Some(desc) = &md.description {
@@ -340,7 +369,14 @@ pub fn describe(md: &ModelDescription) -> String {
     if let Some(tool) = &md.generation_tool {
         s += &format!("Generation tool:   {tool}\n");
     }
-    s += &format!("Capabilities:      {}\n", if on.is_empty() { "-".into() } else { on.join(", ") });
+    s += &format!(
+        "Capabilities:      {}\n",
+        if on.is_empty() {
+            "-".into()
+        } else {
+            on.join(", ")
+        }
+    );
     s += &format!(
         "Default experiment: start {}, stop {}, step {}, tolerance {}\n",
         opt(d.start_time, " s"),
@@ -358,7 +394,15 @@ pub fn describe(md: &ModelDescription) -> String {
 }
 
 fn variable_table(vars: &[Variable]) -> String {
-    let header = ["name", "causality", "variability", "type", "unit", "start", "description"];
+    let header = [
+        "name",
+        "causality",
+        "variability",
+        "type",
+        "unit",
+        "start",
+        "description",
+    ];
     let rows: Vec<[String; 7]> = vars
         .iter()
         .map(|v| {

@@ -148,7 +148,9 @@ impl Experiment {
             )));
         }
         if h <= 0.0 {
-            return Err(MasterError::Config(format!("step size {h} s must be positive")));
+            return Err(MasterError::Config(format!(
+                "step size {h} s must be positive"
+            )));
         }
         if (t1 - t0) / h > 1e9 {
             return Err(MasterError::Config(format!(
@@ -279,7 +281,9 @@ impl Master {
                 )));
             }
             if slots.iter().any(|s| s.name == name) {
-                return Err(MasterError::Config(format!("two FMU instances are named '{name}'")));
+                return Err(MasterError::Config(format!(
+                    "two FMU instances are named '{name}'"
+                )));
             }
             let mut instance = Instance::instantiate(&fmu, &name, options.verbose)?;
             instance.setup_experiment(
@@ -346,7 +350,9 @@ impl Master {
         if self.stage == Stage::Configuring {
             Ok(())
         } else {
-            Err(MasterError::Config(format!("{what} is only possible before the run starts")))
+            Err(MasterError::Config(format!(
+                "{what} is only possible before the run starts"
+            )))
         }
     }
 
@@ -359,7 +365,9 @@ impl Master {
     pub fn connect(&mut self, spec: &str) -> Result<(), MasterError> {
         self.configuring("connecting variables")?;
         let (from, to) = spec.split_once("->").ok_or_else(|| {
-            MasterError::Config(format!("connection '{spec}' must read 'fmuA.out -> fmuB.in'"))
+            MasterError::Config(format!(
+                "connection '{spec}' must read 'fmuA.out -> fmuB.in'"
+            ))
         })?;
         let (from, to) = (self.resolve(from.trim())?, self.resolve(to.trim())?);
         let (fv, tv) = (self.var(from), self.var(to));
@@ -384,7 +392,9 @@ impl Master {
             )));
         }
         if self.connections.iter().any(|&(_, t)| t == to) {
-            return Err(MasterError::Config(format!("input '{tname}' is connected twice")));
+            return Err(MasterError::Config(format!(
+                "input '{tname}' is connected twice"
+            )));
         }
         self.connections.push((from, to));
         Ok(())
@@ -486,7 +496,11 @@ impl Master {
         };
         let flushed = sink.flush();
         self.stage = Stage::Finished;
-        let terminated = if result.is_ok() { self.terminate_all() } else { Ok(()) };
+        let terminated = if result.is_ok() {
+            self.terminate_all()
+        } else {
+            Ok(())
+        };
         let summary = result?;
         finish?;
         flushed?;
@@ -528,7 +542,10 @@ impl Master {
                 }
             }
             self.propagate()?;
-            let (t0, t1) = (self.experiment.point(self.k), self.experiment.point(self.k + 1));
+            let (t0, t1) = (
+                self.experiment.point(self.k),
+                self.experiment.point(self.k + 1),
+            );
             if rollback {
                 self.save_all()?;
             }
@@ -579,7 +596,9 @@ impl Master {
     }
 
     fn can_roll_back(&self) -> bool {
-        self.slots.iter().all(|s| s.instance.can_get_and_set_state())
+        self.slots
+            .iter()
+            .all(|s| s.instance.can_get_and_set_state())
     }
 
     fn save_all(&mut self) -> Result<(), MasterError> {
@@ -625,7 +644,11 @@ impl Master {
         }
         let log = self.slots[idx].instance.take_log();
         let detail = |why: String| {
-            let log = if log.is_empty() { String::new() } else { format!(" (FMU log: {log})") };
+            let log = if log.is_empty() {
+                String::new()
+            } else {
+                format!(" (FMU log: {log})")
+            };
             format!(": {why}{log}")
         };
         if !rollback {
@@ -760,7 +783,9 @@ impl Master {
             return Ok(value.clone());
         }
         self.fetch(v.fmu, v.ty, &[v])?;
-        Ok(self.slots[v.fmu].cache[v.index].clone().expect("just fetched"))
+        Ok(self.slots[v.fmu].cache[v.index]
+            .clone()
+            .expect("just fetched"))
     }
 
     /// Writes one variable and drops its FMU's cached values (outputs may depend on it).
@@ -909,7 +934,12 @@ impl SimAccess for Master {
             .slots
             .iter()
             .enumerate()
-            .filter_map(|(f, s)| s.fmu.model_description().variable_index(name).map(|i| (f, i)))
+            .filter_map(|(f, s)| {
+                s.fmu
+                    .model_description()
+                    .variable_index(name)
+                    .map(|i| (f, i))
+            })
             .collect();
         match hits.as_slice() {
             [] => Err(MasterError::UnknownVariable(name.to_string())),

@@ -89,12 +89,18 @@ fn time_range(t: &[f64]) -> (f64, f64) {
 fn value_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values
         .filter(|v| v.is_finite())
-        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| (l.min(v), h.max(v)));
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(l, h), v| {
+            (l.min(v), h.max(v))
+        });
     if !lo.is_finite() {
         return (-1.0, 1.0);
     }
     let span = hi - lo;
-    let pad = if span > 0.0 { 0.05 * span } else { 0.5 * lo.abs().max(1.0) };
+    let pad = if span > 0.0 {
+        0.05 * span
+    } else {
+        0.5 * lo.abs().max(1.0)
+    };
     (lo - pad, hi + pad)
 }
 
@@ -125,7 +131,9 @@ fn draw_panel<DB: DrawingBackend>(
         chart
             .draw_series(LineSeries::new(points, color.stroke_width(2)))?
             .label(name.as_str())
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2)));
+            .legend(move |(x, y)| {
+                PathElement::new(vec![(x, y), (x + 18, y)], color.stroke_width(2))
+            });
     }
     chart
         .configure_series_labels()
@@ -186,7 +194,15 @@ mod tests {
         plot_svg(&rec, &path, "test run").unwrap();
         // plotters writes each text on its own line between the tags.
         let svg = std::fs::read_to_string(&path).unwrap().replace('\n', "");
-        for needle in ["<svg", "time [s]", "[m]", "flag (0/1)", "test run", ">x<", ">moving<"] {
+        for needle in [
+            "<svg",
+            "time [s]",
+            "[m]",
+            "flag (0/1)",
+            "test run",
+            ">x<",
+            ">moving<",
+        ] {
             assert!(svg.contains(needle), "missing {needle}");
         }
         assert!(svg.matches("<polyline").count() >= 2);

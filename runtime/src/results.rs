@@ -79,7 +79,11 @@ pub fn format_real(x: f64) -> String {
     if x.is_nan() {
         "nan".into()
     } else if x.is_infinite() {
-        if x > 0.0 { "inf".into() } else { "-inf".into() }
+        if x > 0.0 {
+            "inf".into()
+        } else {
+            "-inf".into()
+        }
     } else if x == 0.0 || (1e-5..1e16).contains(&x.abs()) {
         format!("{x}")
     } else {

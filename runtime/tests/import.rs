@@ -38,8 +38,14 @@ fn good_fmu_opens_and_its_description_is_typed() {
     assert_eq!(md.default_experiment.step_size, Some(0.1));
     assert_eq!(md.variables.len(), 9);
     let k = md.variable("k").unwrap();
-    assert_eq!((k.causality, k.variability), (Causality::Parameter, Variability::Tunable));
-    assert_eq!((k.start.clone(), k.min, k.max), (Some(Value::Real(1.0)), Some(-100.0), Some(100.0)));
+    assert_eq!(
+        (k.causality, k.variability),
+        (Causality::Parameter, Variability::Tunable)
+    );
+    assert_eq!(
+        (k.start.clone(), k.min, k.max),
+        (Some(Value::Real(1.0)), Some(-100.0), Some(100.0))
+    );
     let label = md.variable("label").unwrap();
     assert_eq!(label.ty, ScalarType::String);
     assert_eq!(label.start, Some(Value::String("none".into())));
@@ -49,7 +55,10 @@ fn good_fmu_opens_and_its_description_is_typed() {
     assert_eq!(angle.display_unit.as_deref(), Some("deg"));
     assert_eq!(md.unit("rad").unwrap().display_units[0].name, "deg");
     assert_eq!(md.log_categories[0].name, "logAll");
-    assert_eq!(md.outputs().map(|v| v.name.as_str()).collect::<Vec<_>>(), ["y", "steps", "positive"]);
+    assert_eq!(
+        md.outputs().map(|v| v.name.as_str()).collect::<Vec<_>>(),
+        ["y", "steps", "positive"]
+    );
     assert_eq!(md.model_structure.outputs[0].dependencies, Some(vec![]));
     assert_eq!(md.model_structure.outputs[1].dependencies, None);
     assert_eq!(fmu.api().version(), "2.0");
@@ -90,7 +99,10 @@ fn missing_model_description() {
     let mut entries = integrator_entries(&so, INTEGRATOR_XML);
     entries.remove(0);
     let e = open_err(&fmu_with(dir.path(), "noxml.fmu", &entries));
-    assert!(e.contains("modelDescription.xml") && e.contains("missing"), "{e}");
+    assert!(
+        e.contains("modelDescription.xml") && e.contains("missing"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -106,7 +118,11 @@ fn zip_entry_escaping_with_dotdot() {
     let e = ExtractedFmu::open(&p).unwrap_err().to_string();
     assert!(e.contains("'../evil'") && e.contains(".."), "{e}");
     assert!(!dir.path().join("evil").exists());
-    let p = fmu_with(&inner, "evil2.fmu", &[Entry::File("resources/../../evil".into(), b"x".to_vec())]);
+    let p = fmu_with(
+        &inner,
+        "evil2.fmu",
+        &[Entry::File("resources/../../evil".into(), b"x".to_vec())],
+    );
     let e = ExtractedFmu::open(&p).unwrap_err().to_string();
     assert!(e.contains("resources/../../evil"), "{e}");
 }
@@ -116,7 +132,11 @@ fn absolute_path_entry() {
     let dir = tempfile::tempdir().unwrap();
     let target = dir.path().join("abs-target");
     let name = target.to_string_lossy().into_owned();
-    let p = fmu_with(dir.path(), "abs.fmu", &[Entry::File(name.clone(), b"x".to_vec())]);
+    let p = fmu_with(
+        dir.path(),
+        "abs.fmu",
+        &[Entry::File(name.clone(), b"x".to_vec())],
+    );
     let e = ExtractedFmu::open(&p).unwrap_err().to_string();
     assert!(e.contains(&name) && e.contains("absolute"), "{e}");
     assert!(!target.exists());
@@ -129,18 +149,28 @@ fn symlink_entry() {
         dir.path(),
         "link.fmu",
         &[
-            Entry::File("modelDescription.xml".into(), INTEGRATOR_XML.as_bytes().to_vec()),
+            Entry::File(
+                "modelDescription.xml".into(),
+                INTEGRATOR_XML.as_bytes().to_vec(),
+            ),
             Entry::Symlink("resources/passwd".into(), "/etc/passwd".into()),
         ],
     );
     let e = ExtractedFmu::open(&p).unwrap_err().to_string();
-    assert!(e.contains("resources/passwd") && e.contains("symbolic link"), "{e}");
+    assert!(
+        e.contains("resources/passwd") && e.contains("symbolic link"),
+        "{e}"
+    );
 }
 
 #[test]
 fn backslash_entry() {
     let dir = tempfile::tempdir().unwrap();
-    let p = fmu_with(dir.path(), "bs.fmu", &[Entry::File("binaries\\linux64\\x.so".into(), b"x".to_vec())]);
+    let p = fmu_with(
+        dir.path(),
+        "bs.fmu",
+        &[Entry::File("binaries\\linux64\\x.so".into(), b"x".to_vec())],
+    );
     let e = ExtractedFmu::open(&p).unwrap_err().to_string();
     assert!(e.contains("backslash"), "{e}");
 }
@@ -156,14 +186,35 @@ fn oversized_entry_and_total_and_count() {
             Entry::File("resources/b.bin".into(), vec![0u8; 6000]),
         ],
     );
-    let small = Limits { max_entries: 10, max_entry_bytes: 5000, max_total_bytes: 1 << 20 };
-    let e = ExtractedFmu::open_with_limits(&p, small).unwrap_err().to_string();
-    assert!(e.contains("resources/a.bin") && e.contains("5000 bytes per entry"), "{e}");
-    let total = Limits { max_entries: 10, max_entry_bytes: 10_000, max_total_bytes: 10_000 };
-    let e = ExtractedFmu::open_with_limits(&p, total).unwrap_err().to_string();
+    let small = Limits {
+        max_entries: 10,
+        max_entry_bytes: 5000,
+        max_total_bytes: 1 << 20,
+    };
+    let e = ExtractedFmu::open_with_limits(&p, small)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("resources/a.bin") && e.contains("5000 bytes per entry"),
+        "{e}"
+    );
+    let total = Limits {
+        max_entries: 10,
+        max_entry_bytes: 10_000,
+        max_total_bytes: 10_000,
+    };
+    let e = ExtractedFmu::open_with_limits(&p, total)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("resources/b.bin") && e.contains("10000"), "{e}");
-    let few = Limits { max_entries: 1, max_entry_bytes: 10_000, max_total_bytes: 1 << 20 };
-    let e = ExtractedFmu::open_with_limits(&p, few).unwrap_err().to_string();
+    let few = Limits {
+        max_entries: 1,
+        max_entry_bytes: 10_000,
+        max_total_bytes: 1 << 20,
+    };
+    let e = ExtractedFmu::open_with_limits(&p, few)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("2 entries"), "{e}");
     assert!(ExtractedFmu::open_with_limits(&p, Limits::default()).is_ok());
 }
@@ -203,7 +254,10 @@ fn broken_xml_gets_a_clear_error() {
     assert!(e.contains("variable 'k'") && e.contains("'one'"), "{e}");
     let e = xml_err(&INTEGRATOR_XML.replace("name=\"max_step\"", "name=\"k\""));
     assert!(e.contains("'k' is used twice"), "{e}");
-    let e = xml_err(&INTEGRATOR_XML.replace("<Unknown index=\"7\"/></Outputs>", "<Unknown index=\"70\"/></Outputs>"));
+    let e = xml_err(&INTEGRATOR_XML.replace(
+        "<Unknown index=\"7\"/></Outputs>",
+        "<Unknown index=\"70\"/></Outputs>",
+    ));
     assert!(e.contains("index 70"), "{e}");
     let e = xml_err(&INTEGRATOR_XML.replace("<Integer/>", ""));
     assert!(e.contains("'steps' has no type element"), "{e}");
@@ -216,15 +270,25 @@ fn wrong_guid_is_refused_by_the_fmu_with_its_log() {
     let xml = INTEGRATOR_XML.replace(INTEGRATOR_GUID, "{00000000-0000-0000-0000-000000000000}");
     let p = fmu_with(dir.path(), "guid.fmu", &integrator_entries(&so, &xml));
     let fmu = Fmu::open(&p).unwrap();
-    let e = Instance::instantiate(&fmu, "inst", false).err().unwrap().to_string();
-    assert!(e.contains("fmi2Instantiate of 'inst' failed") && e.contains("wrong GUID"), "{e}");
+    let e = Instance::instantiate(&fmu, "inst", false)
+        .err()
+        .unwrap()
+        .to_string();
+    assert!(
+        e.contains("fmi2Instantiate of 'inst' failed") && e.contains("wrong GUID"),
+        "{e}"
+    );
 }
 
 #[test]
 fn missing_symbol_is_named() {
     let dir = tempfile::tempdir().unwrap();
     let so = build_integrator_so(dir.path(), &["OMIT_DIRECTIONAL_DERIVATIVE"]);
-    let p = fmu_with(dir.path(), "sym.fmu", &integrator_entries(&so, INTEGRATOR_XML));
+    let p = fmu_with(
+        dir.path(),
+        "sym.fmu",
+        &integrator_entries(&so, INTEGRATOR_XML),
+    );
     let e = open_err(&p);
     assert!(e.contains("'fmi2GetDirectionalDerivative'"), "{e}");
     assert!(matches!(Fmu::open(&p), Err(FmuError::MissingSymbol { .. })));
@@ -236,7 +300,10 @@ fn missing_or_bad_binary() {
     let p = fmu_with(
         dir.path(),
         "nobin.fmu",
-        &[Entry::File("modelDescription.xml".into(), INTEGRATOR_XML.as_bytes().to_vec())],
+        &[Entry::File(
+            "modelDescription.xml".into(),
+            INTEGRATOR_XML.as_bytes().to_vec(),
+        )],
     );
     let e = open_err(&p);
     assert!(e.contains("binaries/linux64/integrator.so"), "{e}");
@@ -244,8 +311,14 @@ fn missing_or_bad_binary() {
         dir.path(),
         "badbin.fmu",
         &[
-            Entry::File("modelDescription.xml".into(), INTEGRATOR_XML.as_bytes().to_vec()),
-            Entry::File("binaries/linux64/integrator.so".into(), b"\x7fELF garbage".to_vec()),
+            Entry::File(
+                "modelDescription.xml".into(),
+                INTEGRATOR_XML.as_bytes().to_vec(),
+            ),
+            Entry::File(
+                "binaries/linux64/integrator.so".into(),
+                b"\x7fELF garbage".to_vec(),
+            ),
         ],
     );
     let e = open_err(&p);

@@ -14,7 +14,12 @@ use trrex::master::{Control, Experiment, Master, MasterOptions, SimAccess, Super
 use trrex::results::{CsvWriter, Recording, ResultSink, Tee};
 
 fn experiment(stop: f64, step: f64) -> Experiment {
-    Experiment { start_time: 0.0, stop_time: stop, step, tolerance: None }
+    Experiment {
+        start_time: 0.0,
+        stop_time: stop,
+        step,
+        tolerance: None,
+    }
 }
 
 fn master(fmu: &Fmu, names: &[&str], stop: f64, step: f64) -> Master {
@@ -23,11 +28,18 @@ fn master(fmu: &Fmu, names: &[&str], stop: f64, step: f64) -> Master {
 }
 
 fn column<'a>(rec: &'a Recording, name: &str) -> &'a [f64] {
-    let j = rec.columns.iter().position(|c| c.name == name).unwrap_or_else(|| panic!("no column {name}"));
+    let j = rec
+        .columns
+        .iter()
+        .position(|c| c.name == name)
+        .unwrap_or_else(|| panic!("no column {name}"));
     &rec.values[j]
 }
 
-fn run(m: &mut Master, sup: Option<&mut dyn Supervisor>) -> (Result<trrex::master::RunSummary, MasterError>, Recording) {
+fn run(
+    m: &mut Master,
+    sup: Option<&mut dyn Supervisor>,
+) -> (Result<trrex::master::RunSummary, MasterError>, Recording) {
     let mut rec = Recording::default();
     let r = m.run(sup, &mut rec, &mut |_| {});
     (r, rec)
@@ -42,16 +54,27 @@ struct Fixture {
 fn fixture() -> Fixture {
     let dir = tempfile::tempdir().unwrap();
     let path = integrator_fmu(dir.path());
-    Fixture { fmu: Fmu::open(&path).unwrap(), path, _dir: dir }
+    Fixture {
+        fmu: Fmu::open(&path).unwrap(),
+        path,
+        _dir: dir,
+    }
 }
 
 fn fixture_without_state() -> Fixture {
     let dir = tempfile::tempdir().unwrap();
     let so = build_integrator_so(dir.path(), &[]);
-    let xml = INTEGRATOR_XML.replace("canGetAndSetFMUstate=\"true\"", "canGetAndSetFMUstate=\"false\"");
+    let xml = INTEGRATOR_XML.replace(
+        "canGetAndSetFMUstate=\"true\"",
+        "canGetAndSetFMUstate=\"false\"",
+    );
     let path = dir.path().join("nostate.fmu");
     write_zip(&path, &integrator_entries(&so, &xml));
-    Fixture { fmu: Fmu::open(&path).unwrap(), path, _dir: dir }
+    Fixture {
+        fmu: Fmu::open(&path).unwrap(),
+        path,
+        _dir: dir,
+    }
 }
 
 #[test]
@@ -88,7 +111,10 @@ fn two_instances_connected_follow_the_jacobi_scheme() {
     let b = column(&rec, "b.y");
     for (n, by) in b.iter().enumerate() {
         let expect = 0.01 * (n * n.saturating_sub(1)) as f64 / 2.0;
-        assert!((by - expect).abs() < 1e-12, "b.y at n = {n}: {by} vs {expect}");
+        assert!(
+            (by - expect).abs() < 1e-12,
+            "b.y at n = {n}: {by} vs {expect}"
+        );
     }
     assert!((column(&rec, "a.y")[10] - 1.0).abs() < 1e-12);
 }
@@ -115,7 +141,10 @@ fn connections_and_values_are_checked() {
     let e = m.set_value("k", "1").unwrap_err().to_string();
     assert!(e.contains("ambiguous") && e.contains("a, b"), "{e}");
     let e = m.set_value("a.steps", "3").unwrap_err().to_string();
-    assert!(e.contains("cannot set 'a.steps'") && e.contains("output"), "{e}");
+    assert!(
+        e.contains("cannot set 'a.steps'") && e.contains("output"),
+        "{e}"
+    );
     let e = m.set_value("a.k", "two").unwrap_err().to_string();
     assert!(e.contains("'two' is not a Real"), "{e}");
     let e = m.set_value("a.k", "1000").unwrap_err().to_string();
@@ -128,7 +157,12 @@ fn connections_and_values_are_checked() {
         MasterOptions::default()
     )
     .is_err());
-    assert!(Master::new(vec![("x".into(), f.fmu.clone())], experiment(1.0, 0.0), MasterOptions::default()).is_err());
+    assert!(Master::new(
+        vec![("x".into(), f.fmu.clone())],
+        experiment(1.0, 0.0),
+        MasterOptions::default()
+    )
+    .is_err());
 }
 
 #[test]
@@ -151,12 +185,18 @@ fn discarded_steps_are_rolled_back_and_halved() {
 fn discard_beyond_the_halving_limit_stops_with_a_clear_error() {
     let f = fixture();
     let fmus = vec![("a".to_string(), f.fmu.clone())];
-    let opts = MasterOptions { max_halvings: 2, verbose: false };
+    let opts = MasterOptions {
+        max_halvings: 2,
+        verbose: false,
+    };
     let mut m = Master::new(fmus, experiment(1.0, 0.1), opts).unwrap();
     m.set_value("max_step", "0.001").unwrap();
     let (r, rec) = run(&mut m, None);
     let e = r.unwrap_err().to_string();
-    assert!(e.contains("discarded by 'a'") && e.contains("halving the step 2 times"), "{e}");
+    assert!(
+        e.contains("discarded by 'a'") && e.contains("halving the step 2 times"),
+        "{e}"
+    );
     assert!(e.contains("step too large"), "FMU log missing: {e}");
     assert_eq!(rec.time, [0.0]);
 }
@@ -188,7 +228,10 @@ fn discard_without_state_support_stops_and_keeps_the_csv_readable() {
     let mut csv = CsvWriter::create(&out).unwrap();
     let r = m.run(Some(&mut ShrinkAt(0.5)), &mut csv, &mut |_| {});
     let e = r.unwrap_err().to_string();
-    assert!(e.contains("t = 0.5") && e.contains("cannot be retried"), "{e}");
+    assert!(
+        e.contains("t = 0.5") && e.contains("cannot be retried"),
+        "{e}"
+    );
     drop(csv);
     let rows = read_csv(&out);
     assert_eq!(rows.0, ["time", "y", "steps", "positive"]);
@@ -203,7 +246,12 @@ fn read_csv(path: &Path) -> (Vec<String>, Vec<Vec<f64>>) {
     let header = r.headers().unwrap().iter().map(String::from).collect();
     let rows = r
         .records()
-        .map(|rec| rec.unwrap().iter().map(|x| x.parse::<f64>().unwrap()).collect())
+        .map(|rec| {
+            rec.unwrap()
+                .iter()
+                .map(|x| x.parse::<f64>().unwrap())
+                .collect()
+        })
         .collect();
     (header, rows)
 }
@@ -234,7 +282,13 @@ fn fmu_asking_to_terminate_ends_the_run_gracefully() {
     m.set_value("stop_at", "0.55").unwrap();
     let (r, rec) = run(&mut m, None);
     let s = r.unwrap();
-    assert!(s.stopped.as_deref().unwrap().contains("terminated the simulation"), "{s:?}");
+    assert!(
+        s.stopped
+            .as_deref()
+            .unwrap()
+            .contains("terminated the simulation"),
+        "{s:?}"
+    );
     assert!((s.end_time - 0.6).abs() < 1e-12);
     assert_eq!(rec.time.len(), 7);
     assert!((rec.time[6] - 0.6).abs() < 1e-12);
@@ -256,7 +310,10 @@ impl Supervisor for Mission {
         assert_eq!(sim.stop_time(), 2.0);
         let y = sim.resolve("y")?;
         assert_eq!(sim.name_of(y), "rover.y");
-        assert!(matches!(sim.set_real(y, 1.0), Err(MasterError::NotSettable { .. })));
+        assert!(matches!(
+            sim.set_real(y, 1.0),
+            Err(MasterError::NotSettable { .. })
+        ));
         let e = sim.get_boolean(y).unwrap_err().to_string();
         assert!(e.contains("'rover.y' is Real, not Boolean"), "{e}");
         let label = sim.resolve("rover.label")?;
@@ -273,13 +330,19 @@ impl Supervisor for Mission {
         let u = sim.resolve("u")?;
         let steps = sim.resolve("steps")?;
         let n = sim.get_integer(steps)?;
-        assert_eq!(n as usize, self.calls - 1, "step called once per communication point");
+        assert_eq!(
+            n as usize,
+            self.calls - 1,
+            "step called once per communication point"
+        );
         if sim.time() >= 0.5 - 1e-9 {
             sim.set_real(u, 0.25)?;
         }
         if sim.time() >= 0.8 - 1e-9 {
             sim.log("enough");
-            return Ok(Control::Stop { reason: "mission complete".into() });
+            return Ok(Control::Stop {
+                reason: "mission complete".into(),
+            });
         }
         Ok(Control::Continue)
     }
@@ -333,7 +396,14 @@ fn interrupted_run_flushes_what_it_computed() {
     let mut rec = Recording::default();
     let mut sup = Interrupter(m.interrupt_flag());
     let s = m
-        .run(Some(&mut sup), &mut Tee { a: &mut csv, b: &mut rec }, &mut |_| {})
+        .run(
+            Some(&mut sup),
+            &mut Tee {
+                a: &mut csv,
+                b: &mut rec,
+            },
+            &mut |_| {},
+        )
         .unwrap();
     assert_eq!(s.stopped.as_deref(), Some("interrupted"));
     // Readable before the writer is dropped: the master flushed it.

@@ -62,10 +62,11 @@ impl ExtractedFmu {
             path: archive.to_path_buf(),
             source,
         })?;
-        let mut zip = zip::ZipArchive::new(io::BufReader::new(file)).map_err(|e| FmuError::Zip {
-            path: archive.to_path_buf(),
-            reason: e.to_string(),
-        })?;
+        let mut zip =
+            zip::ZipArchive::new(io::BufReader::new(file)).map_err(|e| FmuError::Zip {
+                path: archive.to_path_buf(),
+                reason: e.to_string(),
+            })?;
         if zip.len() > limits.max_entries {
             return Err(FmuError::ArchiveLimit(format!(
                 "{} entries, more than the limit of {}",
@@ -120,7 +121,10 @@ impl ExtractedFmu {
         self.root()
             .join("binaries")
             .join(platform_dir())
-            .join(format!("{model_identifier}.{}", std::env::consts::DLL_EXTENSION))
+            .join(format!(
+                "{model_identifier}.{}",
+                std::env::consts::DLL_EXTENSION
+            ))
     }
 }
 

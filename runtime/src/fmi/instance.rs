@@ -478,7 +478,10 @@ impl Instance {
         };
         self.check("fmi2GetString", s)?;
         // SAFETY: the FMU's strings are valid until the next call on this instance.
-        Ok(raw.into_iter().map(|p| unsafe { c_str_or_empty(p) }).collect())
+        Ok(raw
+            .into_iter()
+            .map(|p| unsafe { c_str_or_empty(p) })
+            .collect())
     }
 
     /// `fmi2SetReal` of several variables at once.
@@ -522,7 +525,8 @@ impl Instance {
         let owned = values
             .iter()
             .map(|v| {
-                CString::new(*v).map_err(|_| FmuError::Usage("String value contains a NUL byte".into()))
+                CString::new(*v)
+                    .map_err(|_| FmuError::Usage("String value contains a NUL byte".into()))
             })
             .collect::<Result<Vec<_>, _>>()?;
         let raw: Vec<fmi2String> = owned.iter().map(|c| c.as_ptr()).collect();

@@ -476,7 +476,14 @@ fn convert(raw: raw::Fmd) -> Result<ModelDescription, FmuError> {
 }
 
 fn convert_simple_type(st: raw::SimpleType) -> Result<SimpleType, FmuError> {
-    let (ty, attrs) = single_type(&st.name, st.real, st.integer, st.boolean, st.string, st.enumeration)?;
+    let (ty, attrs) = single_type(
+        &st.name,
+        st.real,
+        st.integer,
+        st.boolean,
+        st.string,
+        st.enumeration,
+    )?;
     let what = format!("type '{}'", st.name);
     Ok(SimpleType {
         name: st.name,
@@ -490,7 +497,14 @@ fn convert_simple_type(st: raw::SimpleType) -> Result<SimpleType, FmuError> {
 
 fn convert_variable(sv: raw::ScalarVariable, types: &[SimpleType]) -> Result<Variable, FmuError> {
     let what = format!("variable '{}'", sv.name);
-    let (ty, attrs) = single_type(&what, sv.real, sv.integer, sv.boolean, sv.string, sv.enumeration)?;
+    let (ty, attrs) = single_type(
+        &what,
+        sv.real,
+        sv.integer,
+        sv.boolean,
+        sv.string,
+        sv.enumeration,
+    )?;
     let declared = match &attrs.declared_type {
         Some(d) => Some(types.iter().find(|t| &t.name == d).ok_or_else(|| {
             FmuError::ModelDescription(format!("{what}: unknown declaredType '{d}'"))
@@ -546,7 +560,9 @@ fn single_type(
         0 => Err(FmuError::ModelDescription(format!(
             "{what} has no type element (Real, Integer, Boolean, String or Enumeration)"
         ))),
-        _ => Err(FmuError::ModelDescription(format!("{what} has more than one type element"))),
+        _ => Err(FmuError::ModelDescription(format!(
+            "{what} has more than one type element"
+        ))),
     }
 }
 
@@ -612,7 +628,9 @@ fn convert_unknown(section: &str, u: raw::Unknown, n: usize) -> Result<Unknown, 
 mod raw {
     use serde::Deserialize;
 
-    use super::{Causality, CoSimulation, DefaultExperiment, Initial, LogCategory, Unit, Variability};
+    use super::{
+        Causality, CoSimulation, DefaultExperiment, Initial, LogCategory, Unit, Variability,
+    };
 
     #[derive(Deserialize)]
     pub struct Fmd {

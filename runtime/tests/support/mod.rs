@@ -31,7 +31,9 @@ pub fn write_zip(path: &Path, entries: &[Entry]) {
                 zip.write_all(data).unwrap();
             }
             Entry::Dir(name) => zip.add_directory(name.as_str(), opts).unwrap(),
-            Entry::Symlink(name, target) => zip.add_symlink(name.as_str(), target.as_str(), opts).unwrap(),
+            Entry::Symlink(name, target) => zip
+                .add_symlink(name.as_str(), target.as_str(), opts)
+                .unwrap(),
         }
     }
     zip.finish().unwrap();
@@ -59,7 +61,10 @@ pub fn integrator_entries(so: &Path, xml: &str) -> Vec<Entry> {
         Entry::File("modelDescription.xml".into(), xml.as_bytes().to_vec()),
         Entry::Dir("binaries/".into()),
         Entry::Dir("binaries/linux64/".into()),
-        Entry::File("binaries/linux64/integrator.so".into(), std::fs::read(so).unwrap()),
+        Entry::File(
+            "binaries/linux64/integrator.so".into(),
+            std::fs::read(so).unwrap(),
+        ),
         Entry::File("resources/readme.txt".into(), b"test resources".to_vec()),
     ]
 }
@@ -74,7 +79,10 @@ pub fn integrator_fmu(dir: &Path) -> PathBuf {
 
 /// The workspace root (runtime/..).
 pub fn workspace_root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .parent()
+        .unwrap()
+        .to_path_buf()
 }
 
 /// `target/fmu/trrex_cylinder.fmu`, packaged first (`cargo run -p xtask -- fmu`, with its own
