@@ -329,7 +329,7 @@ fn trrex_simulate(trrex: &Path, fmu: &Path, steps: u64, h: f64, out: &Path) -> C
             &h.to_string(),
         ])
         .args(["--param", "u=1"])
-        .arg("--output")
+        .arg("--out")
         .arg(out);
     c
 }
@@ -347,7 +347,7 @@ fn trrex_run(trrex: &Path, script: &Path, fmu: &Path, steps: u64, h: f64, out: &
             &h.to_string(),
         ])
         .args(["--param", "u=1"])
-        .arg("--output")
+        .arg("--out")
         .arg(out);
     c
 }

@@ -1,0 +1,126 @@
+//! Benchmarks of `trrex-models`: the integrators on reference problems, and the cylinder
+//! simulation (case 1) once per formulation.
+//!
+//! Baseline of both groups: Dopri5 on a harmonic oscillator over the same simulated span and at
+//! the same tolerances as the no-slip simulation. It measures the integrator's own cost per step
+//! on this machine in this run, so the ratios say how much the models add on top.
+
+use super::{Case, Extra, Group, Registry};
+use nalgebra::{SVector, Vector2};
+use std::hint::black_box;
+use trrex_models::integrate::{
+    Counters, Direction, Dopri5, Dopri5Options, EventFunctions, FixedStep, NoEvents, OdeSystem,
+    Stop,
+};
+
+/// Simulated span of every case (s): case 1 runs 30 s.
+const SPAN: f64 = 30.0;
+
+/// Adds the model benchmarks.
+pub fn register(reg: &mut Registry) {
+    reg.add(
+        Group::new("integrators", baseline())
+            .case(Case::new(
+                "dopri5 bouncing ball 30 s, 1 event fn",
+                bouncing_ball,
+            ))
+            .case(Case::new(
+                "dopri5 oscillator 30 s, 1 ms comm. steps",
+                oscillator_comm_steps,
+            ))
+            .case(Case::new("rk4 oscillator 30 s, h = 1e-4 s", rk4_oscillator)),
+    );
+}
+
+/// Tolerances of the baseline (those of the no-slip simulation).
+fn baseline_opts() -> Dopri5Options {
+    Dopri5Options {
+        rtol: 1e-8,
+        atol: 1e-10,
+        ..Default::default()
+    }
+}
+
+/// The baseline: Dopri5, harmonic oscillator, 30 s, rtol 1e-8.
+pub fn baseline() -> Case {
+    Case::new("baseline: dopri5 oscillator 30 s, rtol 1e-8", || {
+        let mut ode = Dopri5::new(baseline_opts(), 0.0, Vector2::new(1.0, 0.0));
+        let stop = ode.advance(&mut Oscillator { omega2: 1.0 }, &NoEvents, SPAN)?;
+        anyhow::ensure!(stop == Stop::Reached, "oscillator stopped early: {stop:?}");
+        black_box(ode.state());
+        Ok(work(ode.counters()))
+    })
+}
+
+/// The integrator counters as report columns.
+pub fn work(c: Counters) -> Extra {
+    Extra::new()
+        .with("rhs", c.rhs_evals as f64)
+        .with("steps", c.accepted as f64)
+        .with("rejected", c.rejected as f64)
+        .with("events", c.events as f64)
+}
+
+/// `x'' = -ω² x`.
+struct Oscillator {
+    omega2: f64,
+}
+impl OdeSystem<2> for Oscillator {
+    fn rhs(&mut self, _t: f64, y: &Vector2<f64>, dy: &mut Vector2<f64>) {
+        dy[0] = y[1];
+        dy[1] = -self.omega2 * y[0];
+    }
+}
+
+/// Free fall `y'' = -g` (state height m, velocity m/s).
+struct FreeFall;
+impl OdeSystem<2> for FreeFall {
+    fn rhs(&mut self, _t: f64, y: &Vector2<f64>, dy: &mut Vector2<f64>) {
+        dy[0] = y[1];
+        dy[1] = -9.81;
+    }
+}
+
+/// `g = height`, falling.
+struct Ground;
+impl EventFunctions<2> for Ground {
+    fn count(&self) -> usize {
+        1
+    }
+    fn eval(&self, _t: f64, y: &SVector<f64, 2>, g: &mut [f64]) {
+        g[0] = y[0];
+    }
+    fn direction(&self, _i: usize) -> Direction {
+        Direction::Falling
+    }
+}
+
+/// A ball dropped from 1 m with restitution 0.95 (≈ 50 bounces in 30 s): event location cost.
+fn bouncing_ball() -> anyhow::Result<Extra> {
+    let mut ode = Dopri5::new(baseline_opts(), 0.0, Vector2::new(1.0, 0.0));
+    while let Stop::Event { t, .. } = ode.advance(&mut FreeFall, &Ground, SPAN)? {
+        let y = *ode.state().1;
+        ode.set_state(t, Vector2::new(y[0], -0.95 * y[1]));
+    }
+    black_box(ode.state());
+    Ok(work(ode.counters()))
+}
+
+/// The baseline cut into 1 ms communication steps, as an FMU master drives it.
+fn oscillator_comm_steps() -> anyhow::Result<Extra> {
+    let mut ode = Dopri5::new(baseline_opts(), 0.0, Vector2::new(1.0, 0.0));
+    let n = (SPAN / 1e-3).round() as usize;
+    for k in 1..=n {
+        ode.advance(&mut Oscillator { omega2: 1.0 }, &NoEvents, k as f64 * 1e-3)?;
+    }
+    black_box(ode.state());
+    Ok(work(ode.counters()))
+}
+
+/// RK4 at a penalty-contact step size.
+fn rk4_oscillator() -> anyhow::Result<Extra> {
+    let mut ode = FixedStep::new(1e-4, 0.0, Vector2::new(1.0, 0.0));
+    ode.advance(&mut Oscillator { omega2: 1.0 }, &NoEvents, SPAN)?;
+    black_box(ode.state());
+    Ok(work(ode.counters()))
+}
