@@ -51,22 +51,31 @@ fn fixed_step_opts(h: f64) -> Dopri5Options {
 
 #[test]
 fn observed_order_at_fixed_steps_is_five() {
-    let t_end = 2.0;
+    // Largest error over a grid of output points, so that a zero crossing of the error at one
+    // time cannot distort the ratio.
     let errors: Vec<f64> = [0.2, 0.1, 0.05]
         .iter()
         .map(|&h| {
             let mut ode = Dopri5::new(fixed_step_opts(h), 0.0, Vector1::new(1.0));
             ode.set_step_size(h);
-            assert_eq!(
-                ode.advance(&mut Forced::default(), &NoEvents, t_end),
-                Ok(Stop::Reached)
-            );
-            assert_eq!(ode.counters().accepted, (t_end / h).round() as u64);
-            (ode.state().1[0] - forced_exact(t_end)).abs()
+            let mut worst: f64 = 0.0;
+            for k in 1..=10 {
+                let t = 0.4 * k as f64;
+                let stop = ode.advance(&mut Forced::default(), &NoEvents, t);
+                assert_eq!(stop, Ok(Stop::Reached));
+                worst = worst.max((ode.state().1[0] - forced_exact(t)).abs());
+            }
+            assert_eq!(ode.counters().accepted, (4.0 / h).round() as u64);
+            assert_eq!(ode.counters().rejected, 0);
+            worst
         })
         .collect();
     for pair in errors.windows(2) {
         let order = (pair[0] / pair[1]).log2();
+        eprintln!(
+            "observed order {order:.3} (errors {:.3e} -> {:.3e})",
+            pair[0], pair[1]
+        );
         assert!(
             (4.6..5.6).contains(&order),
             "observed order {order}, errors {errors:?}"
@@ -93,6 +102,7 @@ fn global_error_follows_the_tolerance() {
         evals.push(ode.counters().rhs_evals as f64);
     }
     let order = (1e4f64).ln() / (evals[2] / evals[0]).ln();
+    eprintln!("cost order {order:.3}, rhs evaluations {evals:?}");
     assert!(
         (4.0..6.5).contains(&order),
         "cost order {order}, evals {evals:?}"

@@ -40,6 +40,10 @@ fn observed_order_is_four() {
         .collect();
     for pair in errors.windows(2) {
         let order = (pair[0] / pair[1]).log2();
+        eprintln!(
+            "observed order {order:.3} (errors {:.3e} -> {:.3e})",
+            pair[0], pair[1]
+        );
         assert!(
             (3.7..4.3).contains(&order),
             "observed order {order}, errors {errors:?}"
