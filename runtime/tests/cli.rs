@@ -34,7 +34,7 @@ fn info_summarises_the_model_description() {
         INTEGRATOR_GUID,
         "canGetAndSetFMUstate",
         "start 0 s, stop 2 s, step 0.1 s",
-        "Variables (9):",
+        "Variables (10):",
     ] {
         assert!(s.contains(needle), "missing {needle:?} in\n{s}");
     }

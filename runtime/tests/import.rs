@@ -36,7 +36,7 @@ fn good_fmu_opens_and_its_description_is_typed() {
     assert!(!md.co_simulation.can_serialize_fmu_state);
     assert_eq!(md.default_experiment.stop_time, Some(2.0));
     assert_eq!(md.default_experiment.step_size, Some(0.1));
-    assert_eq!(md.variables.len(), 9);
+    assert_eq!(md.variables.len(), 10);
     let k = md.variable("k").unwrap();
     assert_eq!(
         (k.causality, k.variability),

@@ -414,3 +414,43 @@ fn interrupted_run_flushes_what_it_computed() {
     let _ = &f.path;
     csv.flush().unwrap();
 }
+
+/// Reads y and u twice at every point and counts the FMU's fmi2GetReal calls.
+#[derive(Default)]
+struct Reader {
+    calls_at_finish: Option<i32>,
+    points: i32,
+}
+
+impl Supervisor for Reader {
+    fn start(&mut self, _: &mut dyn SimAccess) -> Result<Control, MasterError> {
+        Ok(Control::Continue)
+    }
+    fn step(&mut self, sim: &mut dyn SimAccess) -> Result<Control, MasterError> {
+        self.points += 1;
+        let (y, u) = (sim.resolve("y")?, sim.resolve("u")?);
+        let first = (sim.get_real(y)?, sim.get_real(u)?);
+        assert_eq!(first, (sim.get_real(y)?, sim.get_real(u)?));
+        Ok(Control::Continue)
+    }
+    fn finish(&mut self, sim: &mut dyn SimAccess) -> Result<(), MasterError> {
+        let calls = sim.resolve("get_calls")?;
+        self.calls_at_finish = Some(sim.get_integer(calls)?);
+        Ok(())
+    }
+}
+
+#[test]
+fn values_are_read_once_per_point_and_batched() {
+    let f = fixture();
+    let mut m = master(&f.fmu, &["a"], 1.0, 0.1);
+    m.set_value("u", "1").unwrap();
+    let mut reader = Reader::default();
+    let (r, rec) = run(&mut m, Some(&mut reader));
+    r.unwrap();
+    assert_eq!(reader.points, 10);
+    // One batched call per recorded row (y is recorded, so the supervisor's reads of y hit
+    // the cache) plus one per point for u (not recorded; its second read is cached).
+    assert_eq!(rec.time.len(), 11);
+    assert_eq!(reader.calls_at_finish, Some(11 + 10));
+}

@@ -10,6 +10,7 @@
  *   Integer steps     vr 0  output
  *   Boolean positive  vr 0  output (y > 0)
  *   String  label     vr 0  parameter, start "none"
+ *   Integer get_calls vr 1  local: how many fmi2GetReal calls this instance answered
  * Compile with -DOMIT_DIRECTIONAL_DERIVATIVE to leave one of the 34 symbols out.
  */
 #include <stdlib.h>
@@ -43,7 +44,7 @@ typedef struct {
 
 typedef struct {
     double k, u, y, max_step, stop_at, time, last_ok;
-    int steps, terminated;
+    int steps, terminated, get_calls;
     char label[64];
 } Model;
 
@@ -102,6 +103,7 @@ static double *real_ref(Inst *c, fmi2ValueReference vr) {
     }
 }
 EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Real v[]) {
+    ((Inst *)c)->m.get_calls++;
     for (size_t i = 0; i < n; i++) { double *p = real_ref(c, vr[i]); if (!p) return fmi2Error; v[i] = *p; }
     return fmi2OK;
 }
@@ -114,7 +116,10 @@ EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], si
     return fmi2OK;
 }
 EXPORT fmi2Status fmi2GetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, fmi2Integer v[]) {
-    for (size_t i = 0; i < n; i++) { if (vr[i] != 0) return fmi2Error; v[i] = ((Inst *)c)->m.steps; }
+    for (size_t i = 0; i < n; i++) {
+        if (vr[i] > 1) return fmi2Error;
+        v[i] = vr[i] == 0 ? ((Inst *)c)->m.steps : ((Inst *)c)->m.get_calls;
+    }
     return fmi2OK;
 }
 EXPORT fmi2Status fmi2SetInteger(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Integer v[]) { return n ? fmi2Error : fmi2OK; }

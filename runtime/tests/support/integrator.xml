@@ -24,6 +24,7 @@
     <ScalarVariable name="positive" valueReference="0" causality="output" variability="discrete"><Boolean/></ScalarVariable>
     <ScalarVariable name="label" valueReference="0" causality="parameter" variability="fixed"><String start="none"/></ScalarVariable>
     <ScalarVariable name="angle" valueReference="5" causality="local" variability="continuous"><Real declaredType="Angle"/></ScalarVariable>
+    <ScalarVariable name="get_calls" valueReference="1" causality="local" variability="discrete"><Integer/></ScalarVariable>
   </ModelVariables>
   <ModelStructure>
     <Outputs><Unknown index="3" dependencies=""/><Unknown index="6"/><Unknown index="7"/></Outputs>
