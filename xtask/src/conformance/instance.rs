@@ -1,0 +1,437 @@
+//! One FMU instance driven through the C API, with the importer's side of the contract: a
+//! logger that records what the FMU says, `calloc`/`free` memory callbacks, and typed getters
+//! and setters by name or value reference.
+//!
+//! ## The logger and C varargs
+//! `fmi2CallbackLogger` is variadic; stable Rust cannot define a variadic function. On the
+//! System V x86-64 and AAPCS64 Linux ABIs the first variadic pointer argument travels in the
+//! register that a sixth non-variadic pointer parameter would use, so a six-parameter function
+//! sees `message` and, when `message` is exactly `"%s"` (the safe form an FMU should use), the
+//! text it formats. Any other format is recorded as it stands: it must not contain an
+//! unescaped `%` (checked in `logging.escaped`).
+
+use std::ffi::{c_char, c_void, CStr, CString};
+use std::sync::Mutex;
+
+use anyhow::{bail, ensure, Context};
+use trrex_fmi2::types::{self as t, fmi2Component, Fmi2Status, Fmi2Type};
+
+use super::api::Api;
+use super::model::{BaseType, Model};
+use super::Fmu;
+
+/// One message the FMU logged.
+#[derive(Clone, Debug)]
+pub struct LogRecord {
+    /// Status passed with the message.
+    pub status: Fmi2Status,
+    /// Category.
+    pub category: String,
+    /// Text (format applied when it was `"%s"`).
+    pub text: String,
+}
+
+/// Where the logger writes: the instance's own sink (through componentEnvironment), or the
+/// global one when the environment is NULL.
+#[derive(Default)]
+pub struct LogSink(pub Mutex<Vec<LogRecord>>);
+
+/// Messages logged with a NULL componentEnvironment.
+pub static NULL_ENV_SINK: LogSink = LogSink(Mutex::new(Vec::new()));
+/// Formats seen by any logger in this process (for the `%`-escaping check).
+pub static ALL_FORMATS: Mutex<Vec<String>> = Mutex::new(Vec::new());
+
+unsafe fn c_text(p: *const c_char) -> String {
+    if p.is_null() {
+        String::new()
+    } else {
+        // SAFETY: the FMU passes NUL-terminated strings (checked by not crashing).
+        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+    }
+}
+
+unsafe extern "C" fn record_log(
+    env: *mut c_void,
+    _instance: *const c_char,
+    status: Fmi2Status,
+    category: *const c_char,
+    message: *const c_char,
+    first_arg: *const c_char,
+) {
+    // SAFETY: pointers come from the FMU as the standard defines them; see module docs.
+    let format = unsafe { c_text(message) };
+    let text = if format == "%s" {
+        unsafe { c_text(first_arg) }
+    } else {
+        format.replace("%%", "%")
+    };
+    let rec = LogRecord {
+        status,
+        category: unsafe { c_text(category) },
+        text,
+    };
+    let sink = if env.is_null() {
+        &NULL_ENV_SINK
+    } else {
+        // SAFETY: our environments are always `&LogSink` kept alive by the `Instance`.
+        unsafe { &*(env as *const LogSink) }
+    };
+    if let Ok(mut v) = sink.0.lock() {
+        v.push(rec);
+    }
+    if let Ok(mut v) = ALL_FORMATS.lock() {
+        v.push(format);
+    }
+}
+
+/// Our logger, typed as the standard's variadic callback (see module docs).
+pub fn logger() -> t::fmi2CallbackLogger {
+    type Six = unsafe extern "C" fn(
+        *mut c_void,
+        *const c_char,
+        Fmi2Status,
+        *const c_char,
+        *const c_char,
+        *const c_char,
+    );
+    let f: Six = record_log;
+    // SAFETY: same calling convention for the fixed arguments on the supported targets.
+    unsafe { std::mem::transmute::<Six, t::fmi2CallbackLogger>(f) }
+}
+
+unsafe extern "C" fn c_calloc(n: usize, size: usize) -> *mut c_void {
+    // SAFETY: plain libc calloc/free, what C importers pass.
+    unsafe { libc_calloc(n, size) }
+}
+unsafe extern "C" fn c_free(p: *mut c_void) {
+    unsafe { libc_free(p) }
+}
+extern "C" {
+    #[link_name = "calloc"]
+    fn libc_calloc(n: usize, size: usize) -> *mut c_void;
+    #[link_name = "free"]
+    fn libc_free(p: *mut c_void);
+}
+
+/// Callbacks as FMPy passes them (logger, calloc, free, no stepFinished), with `env`.
+pub fn callbacks(env: *mut c_void) -> t::fmi2CallbackFunctions {
+    t::fmi2CallbackFunctions {
+        logger: Some(logger()),
+        allocate_memory: Some(c_calloc),
+        free_memory: Some(c_free),
+        step_finished: None,
+        component_environment: env,
+    }
+}
+
+/// A live instance; freed on drop.
+pub struct Instance<'a> {
+    /// The functions.
+    pub api: &'a Api,
+    /// The model description.
+    pub model: &'a Model,
+    /// The component pointer (never NULL).
+    pub c: fmi2Component,
+    /// Messages logged by this instance.
+    pub sink: Box<LogSink>,
+}
+
+// SAFETY: an FMI instance may be used from any one thread at a time (the standard requires
+// only that calls on one instance are not concurrent); `Instance` is not `Sync`.
+unsafe impl Send for Instance<'_> {}
+
+impl<'a> Instance<'a> {
+    /// Instantiates as FMPy does (co-simulation, file:///…/resources, logging off).
+    pub fn new(fmu: &'a Fmu, name: &str) -> anyhow::Result<Self> {
+        Self::with_api(&fmu.api, fmu, name)
+    }
+
+    /// Same, through another opened copy of the binary.
+    pub fn with_api(api: &'a Api, fmu: &'a Fmu, name: &str) -> anyhow::Result<Self> {
+        let sink = Box::<LogSink>::default();
+        let cb = callbacks(&*sink as *const LogSink as *mut c_void);
+        let name = CString::new(name)?;
+        let guid = CString::new(fmu.model.guid.as_str())?;
+        let res = CString::new(fmu.resource_uri.as_str())?;
+        // SAFETY: all pointers valid for the call; the FMU copies what it keeps.
+        let c = unsafe {
+            (api.instantiate)(
+                name.as_ptr(),
+                Fmi2Type::CO_SIMULATION,
+                guid.as_ptr(),
+                res.as_ptr(),
+                &cb,
+                0,
+                0,
+            )
+        };
+        if c.is_null() {
+            bail!("fmi2Instantiate returned NULL: {}", messages(&sink));
+        }
+        Ok(Self {
+            api,
+            model: &fmu.model,
+            c,
+            sink,
+        })
+    }
+
+    /// Everything logged so far, one line.
+    pub fn log_text(&self) -> String {
+        messages(&self.sink)
+    }
+
+    /// Fails with the log when `s` is not OK.
+    pub fn ok(&self, what: &str, s: Fmi2Status) -> anyhow::Result<()> {
+        ensure!(
+            s == Fmi2Status::OK,
+            "{what} returned {} (log: {})",
+            s.name(),
+            self.log_text()
+        );
+        Ok(())
+    }
+
+    /// `fmi2SetupExperiment(no tolerance, start, stop defined)`.
+    pub fn setup(&self, start: f64, stop: Option<f64>) -> Fmi2Status {
+        let (def, stop) = stop.map_or((0, 0.0), |s| (1, s));
+        // SAFETY: valid component.
+        unsafe { (self.api.setup_experiment)(self.c, 0, 0.0, start, def, stop) }
+    }
+
+    /// `fmi2EnterInitializationMode`.
+    pub fn enter_init(&self) -> Fmi2Status {
+        unsafe { (self.api.enter_initialization_mode)(self.c) }
+    }
+
+    /// `fmi2ExitInitializationMode`.
+    pub fn exit_init(&self) -> Fmi2Status {
+        unsafe { (self.api.exit_initialization_mode)(self.c) }
+    }
+
+    /// `fmi2DoStep(t, h, noSetFMUStatePriorToCurrentPoint = true)`.
+    pub fn step(&self, t: f64, h: f64) -> Fmi2Status {
+        unsafe { (self.api.do_step)(self.c, t, h, 1) }
+    }
+
+    /// `fmi2Terminate`.
+    pub fn terminate(&self) -> Fmi2Status {
+        unsafe { (self.api.terminate)(self.c) }
+    }
+
+    /// `fmi2Reset`.
+    pub fn reset(&self) -> Fmi2Status {
+        unsafe { (self.api.reset)(self.c) }
+    }
+
+    /// Setup, enter and exit initialization with start values `params` (name, value).
+    pub fn initialize(&self, stop: Option<f64>, params: &[(&str, f64)]) -> anyhow::Result<()> {
+        self.ok("fmi2SetupExperiment", self.setup(0.0, stop))?;
+        for (name, v) in params {
+            self.ok(&format!("set {name}"), self.set(name, *v)?)?;
+        }
+        self.ok("fmi2EnterInitializationMode", self.enter_init())?;
+        self.ok("fmi2ExitInitializationMode", self.exit_init())
+    }
+
+    /// Sets one variable by name from an f64 (Integer rounded, Boolean `!= 0`).
+    pub fn set(&self, name: &str, v: f64) -> anyhow::Result<Fmi2Status> {
+        let var = self.model.var(name)?;
+        Ok(self.set_vr(var.ty, var.vr, v))
+    }
+
+    /// Sets one value reference of base type `ty` from an f64.
+    pub fn set_vr(&self, ty: BaseType, vr: u32, v: f64) -> Fmi2Status {
+        let vrs = [vr];
+        // SAFETY: one-element arrays, valid component.
+        unsafe {
+            match ty {
+                BaseType::Real => (self.api.set_real)(self.c, vrs.as_ptr(), 1, [v].as_ptr()),
+                BaseType::Integer => {
+                    (self.api.set_integer)(self.c, vrs.as_ptr(), 1, [v as i32].as_ptr())
+                }
+                BaseType::Boolean => {
+                    (self.api.set_boolean)(self.c, vrs.as_ptr(), 1, [(v != 0.0) as i32].as_ptr())
+                }
+                BaseType::String => {
+                    let s = CString::new(format!("{v}")).expect("no NUL in a number");
+                    (self.api.set_string)(self.c, vrs.as_ptr(), 1, [s.as_ptr()].as_ptr())
+                }
+            }
+        }
+    }
+
+    /// Reads one value reference of type `ty` as f64 (Strings: their length).
+    pub fn get_vr(&self, ty: BaseType, vr: u32) -> (Fmi2Status, f64) {
+        let vrs = [vr];
+        // SAFETY: one-element arrays, valid component.
+        unsafe {
+            match ty {
+                BaseType::Real => {
+                    let mut v = [f64::NAN];
+                    let s = (self.api.get_real)(self.c, vrs.as_ptr(), 1, v.as_mut_ptr());
+                    (s, v[0])
+                }
+                BaseType::Integer => {
+                    let mut v = [i32::MIN];
+                    let s = (self.api.get_integer)(self.c, vrs.as_ptr(), 1, v.as_mut_ptr());
+                    (s, v[0] as f64)
+                }
+                BaseType::Boolean => {
+                    let mut v = [-1];
+                    let s = (self.api.get_boolean)(self.c, vrs.as_ptr(), 1, v.as_mut_ptr());
+                    (s, v[0] as f64)
+                }
+                BaseType::String => {
+                    let mut v = [std::ptr::null()];
+                    let s = (self.api.get_string)(self.c, vrs.as_ptr(), 1, v.as_mut_ptr());
+                    let len = if v[0].is_null() {
+                        -1.0
+                    } else {
+                        CStr::from_ptr(v[0]).to_bytes().len() as f64
+                    };
+                    (s, len)
+                }
+            }
+        }
+    }
+
+    /// Reads a variable by name.
+    pub fn get(&self, name: &str) -> anyhow::Result<f64> {
+        let var = self.model.var(name)?;
+        let (s, v) = self.get_vr(var.ty, var.vr);
+        self.ok(&format!("get {name}"), s)?;
+        Ok(v)
+    }
+
+    /// All output variables (ModelVariables order), as f64 bit patterns.
+    pub fn output_bits(&self) -> anyhow::Result<Vec<u64>> {
+        let mut out = Vec::new();
+        for v in self
+            .model
+            .variables
+            .iter()
+            .filter(|v| v.causality == "output")
+        {
+            let (s, x) = self.get_vr(v.ty, v.vr);
+            self.ok(&format!("get {}", v.name), s)?;
+            out.push(x.to_bits());
+        }
+        Ok(out)
+    }
+}
+
+impl Drop for Instance<'_> {
+    fn drop(&mut self) {
+        // SAFETY: c came from fmi2Instantiate of this api and is freed once.
+        unsafe { (self.api.free_instance)(self.c) }
+    }
+}
+
+/// The log of a sink as one line.
+pub fn messages(sink: &LogSink) -> String {
+    let v = sink.0.lock().map(|v| v.clone()).unwrap_or_default();
+    if v.is_empty() {
+        return "nothing logged".into();
+    }
+    v.iter()
+        .map(|r| format!("[{} {}] {}", r.status.name(), r.category, r.text))
+        .collect::<Vec<_>>()
+        .join(" | ")
+}
+
+/// Whether the sink holds at least one message of status Error or worse.
+pub fn logged_error(sink: &LogSink) -> bool {
+    sink.0
+        .lock()
+        .map(|v| v.iter().any(|r| r.status.0 >= Fmi2Status::ERROR.0))
+        .unwrap_or(false)
+}
+
+/// The stepping scenario every run-based check shares: defaults, then from `t_on` on every
+/// Boolean input true, Real inputs at their start value. For the cylinder: the built-in
+/// controller actuating the legs from `t_on`.
+#[derive(Clone, Copy, Debug)]
+pub struct Scenario {
+    /// Communication step, s.
+    pub h: f64,
+    /// Time Boolean inputs switch on, s.
+    pub t_on: f64,
+}
+
+impl Scenario {
+    /// The default scenario: h = 10 ms, inputs on at 0.2 s.
+    pub const DEFAULT: Self = Self { h: 0.01, t_on: 0.2 };
+
+    /// Sets the inputs for communication point `k` (t = k·h).
+    pub fn apply_inputs(&self, inst: &Instance, k: usize) -> anyhow::Result<()> {
+        let t = k as f64 * self.h;
+        for v in inst
+            .model
+            .variables
+            .iter()
+            .filter(|v| v.causality == "input")
+        {
+            let value = match v.ty {
+                BaseType::Boolean => f64::from(u8::from(t >= self.t_on)),
+                BaseType::String => continue,
+                _ => v.start_f64().unwrap_or(0.0),
+            };
+            inst.ok(
+                &format!("set input {}", v.name),
+                inst.set_vr(v.ty, v.vr, value),
+            )?;
+        }
+        Ok(())
+    }
+
+    /// Steps from point `k0` for `n` steps, returning the outputs after each step.
+    pub fn run(&self, inst: &Instance, k0: usize, n: usize) -> anyhow::Result<Vec<Vec<u64>>> {
+        let mut out = Vec::with_capacity(n);
+        for k in k0..k0 + n {
+            self.apply_inputs(inst, k)?;
+            let t = k as f64 * self.h;
+            inst.ok(&format!("fmi2DoStep at t = {t}"), inst.step(t, self.h))?;
+            out.push(inst.output_bits()?);
+        }
+        Ok(out)
+    }
+}
+
+/// First difference between two runs, as a readable reason.
+pub fn compare_runs(a: &[Vec<u64>], b: &[Vec<u64>], names: &[String]) -> anyhow::Result<()> {
+    ensure!(
+        a.len() == b.len(),
+        "runs of {} and {} steps",
+        a.len(),
+        b.len()
+    );
+    for (k, (ra, rb)) in a.iter().zip(b).enumerate() {
+        if let Some(i) = (0..ra.len()).find(|&i| ra[i] != rb[i]) {
+            bail!(
+                "step {k}: {} differs ({} vs {})",
+                names.get(i).map_or("?", |s| s.as_str()),
+                f64::from_bits(ra[i]),
+                f64::from_bits(rb[i])
+            );
+        }
+    }
+    Ok(())
+}
+
+/// Names of the outputs in the order of [`Instance::output_bits`].
+pub fn output_names(model: &Model) -> Vec<String> {
+    model
+        .variables
+        .iter()
+        .filter(|v| v.causality == "output")
+        .map(|v| v.name.clone())
+        .collect()
+}
+
+/// Runs `n` steps of the scenario in a fresh instance.
+pub fn fresh_run(fmu: &Fmu, sc: Scenario, n: usize) -> anyhow::Result<Vec<Vec<u64>>> {
+    let inst = Instance::new(fmu, "reference").context("reference run")?;
+    inst.initialize(None, &[])?;
+    sc.run(&inst, 0, n)
+}

@@ -1,0 +1,349 @@
+//! Instantiation (requirements 2, 4-7): version strings, the cases where `fmi2Instantiate` must
+//! return NULL after logging why, the resource-location forms, and the callbacks struct
+//! (componentEnvironment NULL, NULL memory functions, copied not kept).
+
+use std::ffi::{c_void, CStr, CString};
+use std::ptr::{null, null_mut};
+
+use anyhow::{bail, ensure};
+use trrex_fmi2::types::{self as t, fmi2Component, Fmi2Type, FMI2_TYPES_PLATFORM, FMI2_VERSION};
+
+use super::instance::{callbacks, logged_error, messages, LogSink, Scenario, ALL_FORMATS};
+use super::{file_uri, Fmu, Report};
+
+/// Arguments of one raw `fmi2Instantiate` call.
+struct Call<'s> {
+    name: Option<&'s str>,
+    ty: Fmi2Type,
+    guid: Option<&'s str>,
+    resources: Option<&'s str>,
+}
+
+/// Calls `fmi2Instantiate` with `cb`; returns the component (maybe NULL).
+fn instantiate(fmu: &Fmu, call: &Call, cb: Option<&t::fmi2CallbackFunctions>) -> fmi2Component {
+    let cs = |s: Option<&str>| s.map(|s| CString::new(s).expect("no NUL"));
+    let (name, guid, res) = (cs(call.name), cs(call.guid), cs(call.resources));
+    let p = |s: &Option<CString>| s.as_ref().map_or(null(), |s| s.as_ptr());
+    let cb = cb.map_or(null(), |c| c as *const _);
+    // SAFETY: every pointer is NULL or valid for the call.
+    unsafe { (fmu.api.instantiate)(p(&name), call.ty, p(&guid), p(&res), cb, 0, 0) }
+}
+
+fn free(fmu: &Fmu, c: fmi2Component) {
+    // SAFETY: c came from this api's fmi2Instantiate (or is NULL, a no-op).
+    unsafe { (fmu.api.free_instance)(c) }
+}
+
+/// Initializes `c` and takes a few steps: the instance works.
+fn exercise(fmu: &Fmu, c: fmi2Component) -> anyhow::Result<()> {
+    let s = unsafe { (fmu.api.setup_experiment)(c, 0, 0.0, 0.0, 0, 0.0) };
+    ensure!(s == t::Fmi2Status::OK, "fmi2SetupExperiment: {}", s.name());
+    for (what, f) in [
+        (
+            "fmi2EnterInitializationMode",
+            fmu.api.enter_initialization_mode,
+        ),
+        (
+            "fmi2ExitInitializationMode",
+            fmu.api.exit_initialization_mode,
+        ),
+    ] {
+        let s = unsafe { f(c) };
+        ensure!(s == t::Fmi2Status::OK, "{what}: {}", s.name());
+    }
+    let h = Scenario::DEFAULT.h;
+    for k in 0..3 {
+        let s = unsafe { (fmu.api.do_step)(c, k as f64 * h, h, 1) };
+        ensure!(s == t::Fmi2Status::OK, "fmi2DoStep {k}: {}", s.name());
+    }
+    Ok(())
+}
+
+/// All instantiation checks.
+pub fn checks(report: &mut Report, fmu: &Fmu) {
+    report.check("api.version", || {
+        let v = unsafe { CStr::from_ptr((fmu.api.get_version)()) }.to_str()?;
+        let p = unsafe { CStr::from_ptr((fmu.api.get_types_platform)()) }.to_str()?;
+        ensure!(v == FMI2_VERSION, "fmi2GetVersion is {v:?}");
+        ensure!(p == FMI2_TYPES_PLATFORM, "fmi2GetTypesPlatform is {p:?}");
+        Ok(format!("{v}, {p}"))
+    });
+    null_cases(report, fmu);
+    resource_forms(report, fmu);
+    callback_forms(report, fmu);
+}
+
+/// Requirement 4: NULL, after a logged reason, for each bad request.
+fn null_cases(report: &mut Report, fmu: &Fmu) {
+    let guid = fmu.model.guid.as_str();
+    let res = fmu.resource_uri.as_str();
+    let cs = Fmi2Type::CO_SIMULATION;
+    let cases: Vec<(&str, Call)> = vec![
+        (
+            "wrong_guid",
+            Call {
+                name: Some("i"),
+                ty: cs,
+                guid: Some("{not-the-guid}"),
+                resources: Some(res),
+            },
+        ),
+        (
+            "null_guid",
+            Call {
+                name: Some("i"),
+                ty: cs,
+                guid: None,
+                resources: Some(res),
+            },
+        ),
+        (
+            "null_name",
+            Call {
+                name: None,
+                ty: cs,
+                guid: Some(guid),
+                resources: Some(res),
+            },
+        ),
+        (
+            "empty_name",
+            Call {
+                name: Some(""),
+                ty: cs,
+                guid: Some(guid),
+                resources: Some(res),
+            },
+        ),
+        (
+            "bad_type",
+            Call {
+                name: Some("i"),
+                ty: Fmi2Type(7),
+                guid: Some(guid),
+                resources: Some(res),
+            },
+        ),
+    ];
+    let mut cases = cases;
+    if !fmu.model.has_model_exchange {
+        cases.push((
+            "model_exchange",
+            Call {
+                name: Some("i"),
+                ty: Fmi2Type::MODEL_EXCHANGE,
+                guid: Some(guid),
+                resources: Some(res),
+            },
+        ));
+    }
+    for (label, call) in &cases {
+        report.check(&format!("instantiate.null.{label}"), || {
+            let sink = Box::<LogSink>::default();
+            let cb = callbacks(&*sink as *const LogSink as *mut c_void);
+            let c = instantiate(fmu, call, Some(&cb));
+            if !c.is_null() {
+                free(fmu, c);
+                bail!("fmi2Instantiate returned an instance");
+            }
+            ensure!(
+                logged_error(&sink),
+                "returned NULL without logging an error"
+            );
+            Ok(messages(&sink))
+        });
+    }
+    report.check("instantiate.null.no_callbacks", || {
+        let call = Call {
+            name: Some("i"),
+            ty: cs,
+            guid: Some(guid),
+            resources: Some(res),
+        };
+        let c = instantiate(fmu, &call, None);
+        ensure!(c.is_null(), "accepted a NULL functions pointer");
+        Ok(String::new())
+    });
+}
+
+/// Requirement 5: the accepted spellings of the resource location.
+fn resource_forms(report: &mut Report, fmu: &Fmu) {
+    let res = fmu.files.resources_dir();
+    let Ok(odd_parent) = tempfile::Builder::new().prefix("trrex res %").tempdir() else {
+        return report.fail("instantiate.resources", "cannot make a temporary directory");
+    };
+    let odd = odd_parent.path().join("un packed");
+    let copied = copy_dir(&res, &odd);
+    let path = res.to_string_lossy().into_owned();
+    let mut forms: Vec<(&str, Option<String>)> = vec![
+        ("file_triple_slash", Some(file_uri(&res))),
+        ("trailing_slash", Some(format!("{}/", file_uri(&res)))),
+        ("file_single_slash", Some(format!("file:{path}"))),
+        ("file_localhost", Some(format!("file://localhost{path}"))),
+        ("percent_encoded", Some(file_uri(&odd))),
+        (
+            "percent_encoded_trailing_slash",
+            Some(format!("{}/", file_uri(&odd))),
+        ),
+    ];
+    forms.push(("null", None));
+    forms.push(("empty", Some(String::new())));
+    for (label, uri) in &forms {
+        report.check(&format!("instantiate.resources.{label}"), || {
+            if label.starts_with("percent") {
+                copied.as_ref().map_err(|e| anyhow::anyhow!("copy: {e}"))?;
+            }
+            let sink = Box::<LogSink>::default();
+            let cb = callbacks(&*sink as *const LogSink as *mut c_void);
+            let call = Call {
+                name: Some("res"),
+                ty: Fmi2Type::CO_SIMULATION,
+                guid: Some(&fmu.model.guid),
+                resources: uri.as_deref(),
+            };
+            let c = instantiate(fmu, &call, Some(&cb));
+            let optional = uri.as_deref().is_none_or(str::is_empty);
+            if c.is_null() {
+                // Without resources an FMU that needs them may refuse, but must say why.
+                ensure!(optional, "refused {uri:?}: {}", messages(&sink));
+                ensure!(logged_error(&sink), "refused a missing location silently");
+                return Ok(format!("refused with a reason: {}", messages(&sink)));
+            }
+            let r = exercise(fmu, c);
+            free(fmu, c);
+            r.map(|_| uri.clone().unwrap_or_else(|| "NULL".into()))
+        });
+    }
+}
+
+fn copy_dir(from: &std::path::Path, to: &std::path::Path) -> std::io::Result<()> {
+    std::fs::create_dir_all(to)?;
+    for e in std::fs::read_dir(from)? {
+        let e = e?;
+        let dest = to.join(e.file_name());
+        if e.file_type()?.is_dir() {
+            copy_dir(&e.path(), &dest)?;
+        } else {
+            std::fs::copy(e.path(), dest)?;
+        }
+    }
+    Ok(())
+}
+
+/// Requirements 6 and 7: callbacks variants.
+fn callback_forms(report: &mut Report, fmu: &Fmu) {
+    let call = Call {
+        name: Some("cb"),
+        ty: Fmi2Type::CO_SIMULATION,
+        guid: Some(&fmu.model.guid),
+        resources: Some(&fmu.resource_uri),
+    };
+    report.check("callbacks.memory_flag", || {
+        ensure!(
+            fmu.model.cannot_use_memory_functions,
+            "canNotUseMemoryManagementFunctions is not \"true\""
+        );
+        Ok(String::new())
+    });
+    report.check("callbacks.env_null", || {
+        let cb = callbacks(null_mut());
+        let c = instantiate(fmu, &call, Some(&cb));
+        ensure!(!c.is_null(), "NULL with componentEnvironment NULL");
+        // Provoke an error message: it reaches the logger with env NULL.
+        let s = unsafe { (fmu.api.exit_initialization_mode)(c) };
+        let r = exercise(fmu, c);
+        free(fmu, c);
+        ensure!(
+            s == t::Fmi2Status::ERROR,
+            "illegal call returned {}",
+            s.name()
+        );
+        r.map(|_| String::new())
+    });
+    report.check("callbacks.null_memory_functions", || {
+        let mut cb = callbacks(null_mut());
+        cb.allocate_memory = None;
+        cb.free_memory = None;
+        let c = instantiate(fmu, &call, Some(&cb));
+        ensure!(!c.is_null(), "NULL with allocateMemory/freeMemory NULL");
+        let r = exercise(fmu, c);
+        free(fmu, c);
+        r.map(|_| String::new())
+    });
+    report.check("callbacks.all_null", || {
+        let cb = t::fmi2CallbackFunctions {
+            logger: None,
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: null_mut(),
+        };
+        let c = instantiate(fmu, &call, Some(&cb));
+        ensure!(!c.is_null(), "NULL with every callback NULL");
+        let s = unsafe { (fmu.api.exit_initialization_mode)(c) }; // logs to no logger
+        let r = exercise(fmu, c);
+        free(fmu, c);
+        ensure!(
+            s == t::Fmi2Status::ERROR,
+            "illegal call returned {}",
+            s.name()
+        );
+        r.map(|_| String::new())
+    });
+    report.check("callbacks.copied", || {
+        let sink = Box::<LogSink>::default();
+        let stale = Box::<LogSink>::default();
+        let mut cb = Box::new(callbacks(&*sink as *const LogSink as *mut c_void));
+        let c = instantiate(fmu, &call, Some(&cb));
+        ensure!(!c.is_null(), "instantiate failed: {}", messages(&sink));
+        // Overwrite the caller's struct: a copy is unaffected.
+        cb.component_environment = &*stale as *const LogSink as *mut c_void;
+        let s = unsafe { (fmu.api.exit_initialization_mode)(c) };
+        free(fmu, c);
+        drop(cb);
+        ensure!(
+            s == t::Fmi2Status::ERROR,
+            "illegal call returned {}",
+            s.name()
+        );
+        ensure!(
+            logged_error(&sink),
+            "the error was not logged through the original callbacks"
+        );
+        ensure!(
+            stale.0.lock().map(|v| v.is_empty()).unwrap_or(false),
+            "the FMU read the caller's callbacks struct after fmi2Instantiate"
+        );
+        Ok(String::new())
+    });
+    report.check("logging.quiet_when_off", || {
+        let sink = Box::<LogSink>::default();
+        let cb = callbacks(&*sink as *const LogSink as *mut c_void);
+        let c = instantiate(fmu, &call, Some(&cb));
+        ensure!(!c.is_null(), "instantiate failed");
+        let r = exercise(fmu, c);
+        free(fmu, c);
+        r?;
+        let v = sink.0.lock().map(|v| v.clone()).unwrap_or_default();
+        let chatty: Vec<_> = v.iter().filter(|r| r.status == t::Fmi2Status::OK).collect();
+        ensure!(
+            chatty.is_empty(),
+            "logged {} fmi2OK messages with loggingOn = false, e.g. {:?}",
+            chatty.len(),
+            chatty[0].text
+        );
+        Ok(String::new())
+    });
+}
+
+/// Requirement 7: every format string the FMU passed (anywhere in this run) is `"%s"` or has
+/// every `%` doubled, so a C logger's printf cannot read missing arguments.
+pub fn formats_escaped() -> anyhow::Result<String> {
+    let formats = ALL_FORMATS.lock().map(|v| v.clone()).unwrap_or_default();
+    let bad: Vec<_> = formats
+        .iter()
+        .filter(|f| f.as_str() != "%s" && f.replace("%%", "").contains('%'))
+        .collect();
+    ensure!(bad.is_empty(), "unescaped % in logger formats: {bad:?}");
+    Ok(format!("{} messages", formats.len()))
+}

@@ -1,0 +1,226 @@
+//! The archive and the binary (requirements 1, 2, 20): zip layout and entry rules, the
+//! exported dynamic symbols of the `.so`, and the glibc version it needs.
+
+use std::collections::BTreeSet;
+use std::io::Read;
+use std::path::Path;
+
+use anyhow::{bail, ensure, Context};
+use object::{Object, ObjectSection, ObjectSymbol};
+use trrex_fmi2::types::FMI2_CS_SYMBOLS;
+
+use super::{model::Model, Fmu, Report};
+
+/// One archive entry as the checks see it.
+struct Entry {
+    name: String,
+    method: zip::CompressionMethod,
+    mode: Option<u32>,
+    is_dir: bool,
+}
+
+/// Reads the entries and the model description straight from the archive.
+fn read_archive(path: &Path) -> anyhow::Result<(Vec<Entry>, Option<Model>)> {
+    let mut zip = zip::ZipArchive::new(std::fs::File::open(path)?).context("not a zip archive")?;
+    let mut entries = Vec::new();
+    for i in 0..zip.len() {
+        let f = zip.by_index_raw(i)?;
+        entries.push(Entry {
+            name: f.name()?.to_string(),
+            method: f.compression(),
+            mode: f.unix_mode(),
+            is_dir: f.is_dir(),
+        });
+    }
+    let model = match zip.by_name("modelDescription.xml") {
+        Ok(mut f) => {
+            let mut xml = String::new();
+            f.read_to_string(&mut xml)?;
+            Some(Model::parse(&xml)?)
+        }
+        Err(_) => None,
+    };
+    Ok((entries, model))
+}
+
+/// Archive checks (requirement 1).
+pub fn checks(report: &mut Report, path: &Path) {
+    let (entries, model) = match read_archive(path) {
+        Ok(x) => x,
+        Err(e) => return report.fail("zip.read", &format!("{e:#}")),
+    };
+    let names: Vec<&str> = entries.iter().map(|e| e.name.as_str()).collect();
+    report.check("zip.model_description_at_root", || {
+        ensure!(
+            names.contains(&"modelDescription.xml"),
+            "no modelDescription.xml at the root (entries: {names:?})"
+        );
+        ensure!(model.is_some(), "modelDescription.xml unreadable");
+        Ok(String::new())
+    });
+    report.check("zip.binary", || {
+        let m = model.as_ref().context("no model description")?;
+        let want = format!("binaries/linux64/{}.so", m.model_identifier);
+        ensure!(names.contains(&want.as_str()), "no {want}");
+        let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned());
+        ensure!(
+            stem.as_deref() == Some(m.model_identifier.as_str()),
+            "file name {} differs from modelIdentifier {}",
+            path.display(),
+            m.model_identifier
+        );
+        Ok(want)
+    });
+    report.check("zip.resources", || {
+        ensure!(
+            names.iter().any(|n| n.starts_with("resources/")),
+            "no resources/ folder"
+        );
+        Ok(format!(
+            "{} entries",
+            names.iter().filter(|n| n.starts_with("resources/")).count()
+        ))
+    });
+    report.check("zip.compression", || {
+        use zip::CompressionMethod::{Deflated, Stored};
+        let bad: Vec<_> = entries
+            .iter()
+            .filter(|e| !matches!(e.method, Stored | Deflated))
+            .map(|e| format!("{} ({:?})", e.name, e.method))
+            .collect();
+        ensure!(
+            bad.is_empty(),
+            "entries neither stored nor deflated: {bad:?}"
+        );
+        Ok(String::new())
+    });
+    report.check("zip.paths", || {
+        let bad: Vec<_> = names.iter().filter(|n| !safe_entry_name(n)).collect();
+        ensure!(
+            bad.is_empty(),
+            "backslash, absolute or `..` entries: {bad:?}"
+        );
+        Ok(String::new())
+    });
+    report.check("zip.no_links", || {
+        const S_IFMT: u32 = 0o170_000;
+        const S_IFLNK: u32 = 0o120_000;
+        let links: Vec<_> = entries
+            .iter()
+            .filter(|e| e.mode.is_some_and(|m| m & S_IFMT == S_IFLNK))
+            .map(|e| &e.name)
+            .collect();
+        ensure!(links.is_empty(), "symbolic links: {links:?}");
+        let odd: Vec<_> = entries
+            .iter()
+            .filter(|e| e.is_dir != e.name.ends_with('/'))
+            .map(|e| &e.name)
+            .collect();
+        ensure!(odd.is_empty(), "directory flags inconsistent: {odd:?}");
+        Ok(String::new())
+    });
+}
+
+/// Forward slashes only, relative, no `..` component, no drive letter.
+fn safe_entry_name(n: &str) -> bool {
+    !n.contains('\\')
+        && !n.starts_with('/')
+        && !n.split('/').any(|c| c == "..")
+        && !n.chars().nth(1).is_some_and(|c| c == ':')
+}
+
+/// Dynamic symbols the ELF linker itself may export from any shared object.
+const LINKER_SYMBOLS: [&str; 2] = ["_init", "_fini"];
+
+/// The defined, exported dynamic symbols of a shared object, and its needed glibc versions.
+fn exported_symbols(so: &Path) -> anyhow::Result<(BTreeSet<String>, Vec<(u32, u32)>)> {
+    let data = std::fs::read(so)?;
+    let file = object::File::parse(&*data).context("not an object file")?;
+    ensure!(
+        file.format() == object::BinaryFormat::Elf
+            && file.architecture() == object::Architecture::X86_64,
+        "binaries/linux64 holds a {:?} {:?} object, not x86-64 ELF",
+        file.format(),
+        file.architecture()
+    );
+    let names = file
+        .dynamic_symbols()
+        .filter(|s| s.is_definition() && s.is_global())
+        .filter_map(|s| s.name().ok().map(str::to_string))
+        .collect();
+    let mut glibc = Vec::new();
+    if let Some(dynstr) = file.section_by_name(".dynstr") {
+        for s in dynstr.data()?.split(|&b| b == 0) {
+            if let Some(v) = std::str::from_utf8(s).ok().and_then(glibc_version) {
+                glibc.push(v);
+            }
+        }
+    }
+    glibc.sort();
+    glibc.dedup();
+    Ok((names, glibc))
+}
+
+/// `GLIBC_2.34` → (2, 34).
+fn glibc_version(s: &str) -> Option<(u32, u32)> {
+    let v = s.strip_prefix("GLIBC_")?;
+    let mut it = v.split('.');
+    Some((it.next()?.parse().ok()?, it.next()?.parse().ok()?))
+}
+
+/// Binary checks (requirements 2 and 20).
+pub fn symbol_checks(report: &mut Report, fmu: &Fmu) {
+    let syms = exported_symbols(&fmu.so);
+    report.check("binary.symbols", || {
+        let (names, _) = syms.as_ref().map_err(|e| anyhow::anyhow!("{e:#}"))?;
+        let want: BTreeSet<String> = FMI2_CS_SYMBOLS.iter().map(|s| s.to_string()).collect();
+        let missing: Vec<_> = want.difference(names).collect();
+        let extra: Vec<_> = names
+            .difference(&want)
+            .filter(|n| !LINKER_SYMBOLS.contains(&n.as_str()))
+            .collect();
+        ensure!(missing.is_empty(), "missing exports: {missing:?}");
+        ensure!(
+            extra.is_empty(),
+            "exports beyond the 34 FMI functions (may clash in the importer's process): {extra:?}"
+        );
+        Ok("exactly the 34 fmi2 functions".into())
+    });
+    report.check("binary.glibc_in_readme", || {
+        let (_, glibc) = syms.as_ref().map_err(|e| anyhow::anyhow!("{e:#}"))?;
+        let Some(&(major, minor)) = glibc.last() else {
+            return Ok("needs no versioned glibc symbol".into());
+        };
+        let needed = format!("{major}.{minor}");
+        let readme =
+            std::fs::read_to_string(crate::workspace::root().join("README.md")).unwrap_or_default();
+        let stated = readme
+            .lines()
+            .any(|l| l.to_lowercase().contains("glibc") && l.contains(&needed));
+        if !stated {
+            bail!("the .so needs GLIBC_{needed}; README.md does not state `glibc {needed}`");
+        }
+        Ok(format!("needs glibc {needed}, stated in README.md"))
+    });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn entry_names() {
+        assert!(safe_entry_name("binaries/linux64/a.so"));
+        assert!(!safe_entry_name("binaries\\linux64\\a.so"));
+        assert!(!safe_entry_name("/etc/passwd"));
+        assert!(!safe_entry_name("resources/../../x"));
+        assert!(!safe_entry_name("C:/x"));
+    }
+
+    #[test]
+    fn glibc_versions_parse() {
+        assert_eq!(glibc_version("GLIBC_2.34"), Some((2, 34)));
+        assert_eq!(glibc_version("GLIBC_2.2.5"), Some((2, 2)));
+        assert_eq!(glibc_version("GLIBC_PRIVATE"), None);
+    }
+}
