@@ -52,6 +52,9 @@
 //! - [`FrictionLaw::RegularisedCoulomb`]: `μ(v) = μ tanh(v/v_ε)`. Under a tangential demand
 //!   `F < μ F_N` the contact creeps at `v = v_ε atanh(F/(μ F_N))`; `v_ε` trades that creep
 //!   against stiffness (the friction mode's rate is `μ F_N/(v_ε m)`, 1/s).
+//! - [`FrictionLaw::LoadLimitedCoulomb`]: the same with `v_ε` widened in proportion to the load
+//!   above a reference load, which caps the slope `|dF/dv|` and so the friction mode's rate: an
+//!   explicit step sized for the reference load stays stable under any load peak.
 //! - [`FrictionLaw::Stiction`]: static peak `μ_s` reached at the stiction velocity `v_s`, then a
 //!   smooth fall to the dynamic `μ_d` at the transition velocity `v_d` (the Adams/Chrono-style
 //!   "stiction transition" law used in the lunar-rover thesis).
@@ -157,8 +160,18 @@ impl NormalLaw {
 
     /// Checks every field, naming the first bad one.
     pub fn validate(&self) -> Result<(), ContactError> {
-        check("stiffness", self.stiffness, self.stiffness > 0.0, "must be > 0")?;
-        check("exponent", self.exponent, self.exponent >= 1.0, "must be >= 1")?;
+        check(
+            "stiffness",
+            self.stiffness,
+            self.stiffness > 0.0,
+            "must be > 0",
+        )?;
+        check(
+            "exponent",
+            self.exponent,
+            self.exponent >= 1.0,
+            "must be >= 1",
+        )?;
         check("damping", self.damping, self.damping >= 0.0, "must be >= 0")?;
         check(
             "damping_depth",
@@ -173,7 +186,11 @@ impl NormalLaw {
         if p <= 0.0 {
             return 0.0;
         }
-        let spring = self.stiffness * p.powf(self.exponent);
+        let spring = if self.exponent == 1.0 {
+            self.stiffness * p
+        } else {
+            self.stiffness * p.powf(self.exponent)
+        };
         let ramp = if self.damping_depth > 0.0 {
             smooth_step(p / self.damping_depth)
         } else {
@@ -214,6 +231,17 @@ pub enum FrictionLaw {
         /// Regularisation velocity (m/s).
         v_eps: f64,
     },
+    /// `μ(v) = mu tanh(v/(v_eps max(1, F_N/f_ref)))`: the regularised law whose slope
+    /// `|dF/dv| ≤ mu f_ref/v_eps` is bounded whatever the normal load, so an explicit step
+    /// sized for `f_ref` stays stable under load peaks (above `f_ref` the creep grows instead).
+    LoadLimitedCoulomb {
+        /// Friction coefficient (-).
+        mu: f64,
+        /// Regularisation velocity at loads up to `f_ref` (m/s).
+        v_eps: f64,
+        /// Normal load above which the regularisation widens (N).
+        f_ref: f64,
+    },
     /// Static peak `mu_s` at `v_s`, smooth fall to `mu_d` at `v_d` and beyond.
     Stiction {
         /// Static coefficient (-).
@@ -235,7 +263,17 @@ impl FrictionLaw {
                 check("mu", mu, mu >= 0.0, "must be >= 0")?;
                 check("v_eps", v_eps, v_eps > 0.0, "must be > 0 m/s")
             }
-            FrictionLaw::Stiction { mu_s, mu_d, v_s, v_d } => {
+            FrictionLaw::LoadLimitedCoulomb { mu, v_eps, f_ref } => {
+                check("mu", mu, mu >= 0.0, "must be >= 0")?;
+                check("v_eps", v_eps, v_eps > 0.0, "must be > 0 m/s")?;
+                check("f_ref", f_ref, f_ref > 0.0, "must be > 0 N")
+            }
+            FrictionLaw::Stiction {
+                mu_s,
+                mu_d,
+                v_s,
+                v_d,
+            } => {
                 check("mu_s", mu_s, mu_s >= 0.0, "must be >= 0")?;
                 check("mu_d", mu_d, mu_d >= 0.0, "must be >= 0")?;
                 check("v_s", v_s, v_s > 0.0, "must be > 0 m/s")?;
@@ -244,11 +282,29 @@ impl FrictionLaw {
         }
     }
 
-    /// Signed friction coefficient at slip velocity `v` (m/s): odd in `v`, |μ| ≤ max coefficient.
+    /// Signed friction coefficient at slip velocity `v` (m/s) under normal load `f_n` (N): odd
+    /// in `v`, |μ| ≤ the largest coefficient.
+    pub fn coefficient_at(&self, f_n: f64, v: f64) -> f64 {
+        match *self {
+            FrictionLaw::LoadLimitedCoulomb { mu, v_eps, f_ref } => {
+                mu * (v / (v_eps * (f_n.abs() / f_ref).max(1.0))).tanh()
+            }
+            _ => self.coefficient(v),
+        }
+    }
+
+    /// Signed friction coefficient at slip velocity `v` (m/s) at a load within the law's
+    /// reference range: odd in `v`, |μ| ≤ the largest coefficient.
     pub fn coefficient(&self, v: f64) -> f64 {
         match *self {
-            FrictionLaw::RegularisedCoulomb { mu, v_eps } => mu * (v / v_eps).tanh(),
-            FrictionLaw::Stiction { mu_s, mu_d, v_s, v_d } => {
+            FrictionLaw::RegularisedCoulomb { mu, v_eps }
+            | FrictionLaw::LoadLimitedCoulomb { mu, v_eps, .. } => mu * (v / v_eps).tanh(),
+            FrictionLaw::Stiction {
+                mu_s,
+                mu_d,
+                v_s,
+                v_d,
+            } => {
                 let a = v.abs();
                 let mag = if a <= v_s {
                     // Rises smoothly (zero slope at the peak) from 0 to mu_s.
@@ -264,14 +320,15 @@ impl FrictionLaw {
     /// Friction force (N) along the slip direction's axis for normal force `f_n` (N) and slip
     /// velocity `v` (m/s); it opposes `v`.
     pub fn force(&self, f_n: f64, v: f64) -> f64 {
-        -self.coefficient(v) * f_n.abs()
+        -self.coefficient_at(f_n, v) * f_n.abs()
     }
 
     /// Largest |dF/dv| per newton of normal load (s/m): the friction mode's damping per unit
     /// load, used to size a stable explicit step.
     pub fn max_slope(&self) -> f64 {
         match *self {
-            FrictionLaw::RegularisedCoulomb { mu, v_eps } => mu / v_eps,
+            FrictionLaw::RegularisedCoulomb { mu, v_eps }
+            | FrictionLaw::LoadLimitedCoulomb { mu, v_eps, .. } => mu / v_eps,
             // d/dv of mu_s(2S(0.5+0.5v/v_s)−1) at v = 0 is mu_s·1.5/v_s.
             FrictionLaw::Stiction { mu_s, v_s, .. } => 1.5 * mu_s / v_s,
         }
@@ -431,7 +488,12 @@ impl GroundContact {
     pub fn validate(&self) -> Result<(), ContactError> {
         self.normal.validate()?;
         self.friction.validate()?;
-        check("crr", self.rolling.crr, self.rolling.crr >= 0.0, "must be >= 0")?;
+        check(
+            "crr",
+            self.rolling.crr,
+            self.rolling.crr >= 0.0,
+            "must be >= 0",
+        )?;
         check(
             "v_trigger",
             self.rolling.v_trigger,
@@ -469,7 +531,10 @@ mod tests {
     fn restitution_and_damping_ratio_are_inverse() {
         for e in [0.05, 0.2, 0.5, 0.9, 1.0] {
             let z = damping_ratio_from_restitution(e);
-            assert!((restitution_from_damping_ratio(z) - e).abs() < 1e-12, "e = {e}");
+            assert!(
+                (restitution_from_damping_ratio(z) - e).abs() < 1e-12,
+                "e = {e}"
+            );
         }
         assert_eq!(damping_ratio_from_restitution(1.0), 0.0);
     }
@@ -494,7 +559,10 @@ mod tests {
     #[test]
     fn friction_opposes_slip_and_is_bounded() {
         let laws = [
-            FrictionLaw::RegularisedCoulomb { mu: 0.5, v_eps: 1e-3 },
+            FrictionLaw::RegularisedCoulomb {
+                mu: 0.5,
+                v_eps: 1e-3,
+            },
             FrictionLaw::Stiction {
                 mu_s: 0.9572,
                 mu_d: 0.7972,
@@ -521,6 +589,22 @@ mod tests {
     }
 
     #[test]
+    fn load_limited_friction_caps_its_slope() {
+        let law = FrictionLaw::LoadLimitedCoulomb {
+            mu: 0.5,
+            v_eps: 1e-3,
+            f_ref: 100.0,
+        };
+        law.validate().unwrap();
+        let slope = |f_n: f64| (law.force(f_n, 1e-9) - law.force(f_n, -1e-9)).abs() / 2e-9;
+        assert!((slope(100.0) - 0.5 * 100.0 / 1e-3).abs() < 1e-3 * slope(100.0));
+        // Ten times the load: the same slope, the full Coulomb force once sliding.
+        assert!((slope(1000.0) / slope(100.0) - 1.0).abs() < 1e-6);
+        assert!((law.force(1000.0, 1.0) + 500.0).abs() < 1e-6);
+        assert!((slope(50.0) / slope(100.0) - 0.5).abs() < 1e-6);
+    }
+
+    #[test]
     fn rolling_circle_has_no_slip_velocity_and_friction_moment_has_the_right_sign() {
         let plane = Plane::ground_y_up();
         let r = 0.4;
@@ -536,7 +620,10 @@ mod tests {
         // resists ω > 0).
         let contact = GroundContact {
             normal: NormalLaw::linear(1e6, 0.0).unwrap(),
-            friction: FrictionLaw::RegularisedCoulomb { mu: 0.5, v_eps: 1e-3 },
+            friction: FrictionLaw::RegularisedCoulomb {
+                mu: 0.5,
+                v_eps: 1e-3,
+            },
             rolling: RollingResistance {
                 crr: 0.0,
                 v_trigger: 1e-3,

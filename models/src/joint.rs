@@ -279,7 +279,13 @@ mod tests {
             rate: 2.0,
             ..kin
         };
-        let load = h.load(&moving, &JointCommand { angle: 0.31, rate: 2.0 });
+        let load = h.load(
+            &moving,
+            &JointCommand {
+                angle: 0.31,
+                rate: 2.0,
+            },
+        );
         assert_eq!(load.moment, 0.0);
     }
 

@@ -17,7 +17,7 @@ fn compare(
     settings: RelaxedSettings,
     omega0: f64,
     t_end: f64,
-    legs: impl Fn(f64) -> LegMotion + Copy,
+    legs: &dyn Fn(f64) -> LegMotion,
 ) -> (f64, f64, f64, f64) {
     let (g, s) = rover(design, surface);
     let ns = NoSlip::new(g, s);
@@ -47,19 +47,28 @@ fn compare(
 
 #[test]
 fn actuated_run_agrees_with_the_no_slip_model_within_a_milliradian() {
-    // Leg design B on Surface 2 (carpet): legs open in turn, 1 s apart, for 8 s; then coast.
-    let sched = Schedule {
-        t_start: 0.5,
-        period: 1.0,
-        dur: 0.4,
-        open: 1.0,
-        t_stop: 8.0,
-    };
-    let (d_th, d_om, d_fn, th) =
-        compare("B", "surface2", RelaxedSettings { friction_velocity: std::env::var("VEPS").map(|v| v.parse().unwrap()).unwrap_or(0.02), ..RelaxedSettings::default() }, 0.0, 10.0, move |t| sched.at(t));
+    // Leg design B on Surface 2 (carpet); a leg schedule recorded on the no-slip model with the
+    // paper's open/close-angle rule, then replayed open-loop to both models: 8 s of actuation,
+    // then coasting to 10 s.
+    let (g, s) = rover("B", "surface2");
+    let ns = NoSlip::new(g, s);
+    // Leg 1 opens at θ = −100° and closes 80° later (legs phased 90°), 1.2 rad in 0.4 s.
+    let moves = record_moves(
+        &ns,
+        (-100f64).to_radians(),
+        80f64.to_radians(),
+        1.2,
+        0.4,
+        8.0,
+        10.0,
+    );
+    let settings = RelaxedSettings::default();
+    let legs = |t| moves.at(t);
+    let (d_th, d_om, d_fn, th) = compare("B", "surface2", settings, 0.0, 10.0, &legs);
     println!(
-        "actuated B/surface2 10 s: theta end {th:.4} rad, max |dtheta| {d_th:.2e} rad, \
-         max |domega| {d_om:.2e} rad/s, max |dF_N| {d_fn:.3} N"
+        "actuated B/surface2 10 s ({} leg moves): theta end {th:.4} rad, max |dtheta| {d_th:.2e} rad, \
+         max |domega| {d_om:.2e} rad/s, max |dF_N| {d_fn:.3} N",
+        moves.list.len()
     );
     assert!(th.abs() > 1.0, "the run must actually roll (θ = {th})");
     assert!(d_th < 1e-3, "chassis angle differs by {d_th} rad");
@@ -68,8 +77,10 @@ fn actuated_run_agrees_with_the_no_slip_model_within_a_milliradian() {
 #[test]
 fn coasting_with_closed_legs_agrees() {
     let legs = |_| LegMotion::default();
-    let (d_th, d_om, _, th) = compare("A", "surface1", RelaxedSettings::default(), 3.0, 3.0, legs);
-    println!("coast A/surface1 3 s: theta end {th:.4}, max |dtheta| {d_th:.2e}, |domega| {d_om:.2e}");
+    let (d_th, d_om, _, th) = compare("A", "surface1", RelaxedSettings::default(), 3.0, 3.0, &legs);
+    println!(
+        "coast A/surface1 3 s: theta end {th:.4}, max |dtheta| {d_th:.2e}, |domega| {d_om:.2e}"
+    );
     assert!(th > 5.0);
     assert!(d_th < 1e-3 && d_om < 1e-3, "dθ {d_th}, dω {d_om}");
 }

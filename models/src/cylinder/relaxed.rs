@@ -82,8 +82,7 @@
 use super::geometry::{cross, perp, rot, Geometry, LegMotion, Vec2};
 use super::sim::{RoverModel, Stepper};
 use crate::contact::{
-    circle_on_plane, ContactError, FrictionLaw, GroundContact, NormalLaw, Plane,
-    RollingResistance,
+    circle_on_plane, ContactError, FrictionLaw, GroundContact, NormalLaw, Plane, RollingResistance,
 };
 use crate::integrate::FixedStep;
 use crate::joint::{
@@ -91,7 +90,7 @@ use crate::joint::{
     PlanarHinge,
 };
 use crate::terrain::Surface;
-use nalgebra::SVector;
+use nalgebra::{Matrix2, SVector};
 use serde::{Deserialize, Serialize};
 
 /// Number of states: 5 bodies × 3 DOF × (position, velocity).
@@ -100,8 +99,9 @@ pub const STATES: usize = 30;
 /// State vector of the relaxed model.
 pub type State = SVector<f64, STATES>;
 
-/// Largest `h λ_f` allowed for the friction mode (RK4's real-axis stability limit is 2.78).
-const FRICTION_STEP: f64 = 2.5;
+/// Largest `h |λ|` allowed for a real (decaying) mode such as friction (RK4's real-axis
+/// stability limit is 2.785).
+const REAL_MODE_STEP: f64 = 2.5;
 
 /// Index of the first velocity in the state.
 const VEL: usize = 15;
@@ -141,11 +141,11 @@ impl Default for RelaxedSettings {
             contact_resolution: 1e-5,
             restitution: 0.2,
             hinge_resolution: 1e-4,
-            hinge_angle_resolution: 1e-4,
-            hinge_zeta: 1.0,
+            hinge_angle_resolution: 3e-4,
+            hinge_zeta: 0.7,
             design_speed: 4.0 * std::f64::consts::PI,
-            friction_velocity: 0.02,
-            peak_load_factor: 2.0,
+            friction_velocity: 1.5e-3,
+            peak_load_factor: 1.25,
             theta_dot_trigger: THETA_DOT_TRIGGER,
             step_fraction: 0.2,
         }
@@ -247,6 +247,8 @@ pub struct Relaxed {
     pub modes: Modes,
     /// The ground plane in the ground frame.
     plane: Plane,
+    /// Gravity in the ground frame (m/s²).
+    gravity: Vec2,
 }
 
 /// Position and velocity of one body.
@@ -311,9 +313,10 @@ impl Relaxed {
         )?;
         let contact = GroundContact {
             normal,
-            friction: FrictionLaw::RegularisedCoulomb {
+            friction: FrictionLaw::LoadLimitedCoulomb {
                 mu: surface.mu_s,
                 v_eps: settings.friction_velocity,
+                f_ref: settings.peak_load_factor * weight,
             },
             rolling: RollingResistance {
                 crr: surface.crr,
@@ -323,8 +326,7 @@ impl Relaxed {
         contact.validate()?;
         let arm = geom.arm[0];
         let (m_sep, i_rel) = hinge_mode_inertia(&geom);
-        let peak_force =
-            geom.ml * (surface.g + settings.design_speed.powi(2) * geom.rw);
+        let peak_force = geom.ml * (surface.g + settings.design_speed.powi(2) * geom.rw);
         let hinge = PlanarHinge::from_sizing(&HingeSizing {
             peak_force,
             resolution: settings.hinge_resolution,
@@ -342,6 +344,7 @@ impl Relaxed {
             hinge,
             modes: Modes::default(),
             plane: Plane::ground_y_down(),
+            gravity: Vec2::from(surface.gravity()),
         };
         model.modes = modes(&model, weight);
         Ok(model)
@@ -352,27 +355,33 @@ impl Relaxed {
         self.modes.step
     }
 
-    /// Leg j hinge point on the chassis and on the leg, both relative to their body's CoM
-    /// (ground frame, m).
-    fn hinge_arms(&self, j: usize, chassis: &Body, leg: &Body) -> (Vec2, Vec2) {
+    /// Relative kinematics of hinge j, with the hinge points' arms from the chassis CoM and the
+    /// leg CoM (ground frame, m); `q_chassis` is `R(θ)`.
+    fn hinge_kinematics(
+        &self,
+        j: usize,
+        chassis: &Body,
+        q_chassis: &Matrix2<f64>,
+        leg: &Body,
+    ) -> (HingeKinematics, Vec2, Vec2) {
         let g = &self.geom;
-        let on_chassis = rot(chassis.phi) * g.hinge[j];
-        let on_leg = -(rot(leg.phi - g.phi0[j]) * g.arm[j]);
-        (on_chassis, on_leg)
-    }
-
-    /// Relative kinematics of hinge j.
-    fn hinge_kinematics(&self, j: usize, chassis: &Body, leg: &Body) -> (HingeKinematics, Vec2, Vec2) {
-        let (a_b, a_c) = self.hinge_arms(j, chassis, leg);
-        let sigma = self.geom.sigma;
+        let a_b = q_chassis * g.hinge[j];
+        let a_c = -(rot(leg.phi - g.phi0[j]) * g.arm[j]);
         let kin = HingeKinematics {
             separation: (chassis.r + a_b) - (leg.r + a_c),
             separation_rate: (chassis.v + perp(&a_b) * chassis.w) - (leg.v + perp(&a_c) * leg.w),
-            angle: sigma * (leg.phi - chassis.phi - self.geom.phi0[j]),
-            rate: sigma * (leg.w - chassis.w),
-            sign: sigma,
+            angle: g.sigma * (leg.phi - chassis.phi - g.phi0[j]),
+            rate: g.sigma * (leg.w - chassis.w),
+            sign: g.sigma,
         };
         (kin, a_b, a_c)
+    }
+
+    /// Kinematics of all four hinges in state `y`.
+    fn hinges(&self, y: &State) -> [(HingeKinematics, Vec2, Vec2); 4] {
+        let c = body(y, 0);
+        let q = rot(c.phi);
+        std::array::from_fn(|j| self.hinge_kinematics(j, &c, &q, &body(y, j + 1)))
     }
 
     /// Ground forces on the chassis for state `y`.
@@ -405,9 +414,9 @@ impl Relaxed {
 
     /// Largest hinge-point separation (m) in state `y`.
     pub fn max_hinge_separation(&self, y: &State) -> f64 {
-        let c = body(y, 0);
-        (0..4)
-            .map(|j| self.hinge_kinematics(j, &c, &body(y, j + 1)).0.separation.norm())
+        self.hinges(y)
+            .iter()
+            .map(|h| h.0.separation.norm())
             .fold(0.0, f64::max)
     }
 
@@ -434,12 +443,15 @@ impl Relaxed {
     /// Elastic energy in the ground contact and the hinges for the commanded leg angles (J).
     pub fn elastic_energy(&self, y: &State, legs: &LegMotion) -> f64 {
         let c = body(y, 0);
-        let ground = self.contact.normal.potential(self.geom.rw - self.plane.height(&c.r));
-        let hinges: f64 = (0..4)
-            .map(|j| {
-                let (kin, _, _) = self.hinge_kinematics(j, &c, &body(y, j + 1));
-                self.hinge.potential(&kin, &command(legs, j))
-            })
+        let ground = self
+            .contact
+            .normal
+            .potential(self.geom.rw - self.plane.height(&c.r));
+        let hinges: f64 = self
+            .hinges(y)
+            .iter()
+            .enumerate()
+            .map(|(j, h)| self.hinge.potential(&h.0, &command(legs, j)))
             .sum();
         ground + hinges
     }
@@ -466,16 +478,14 @@ impl Relaxed {
         let mut force = [Vec2::zeros(); 5];
         let mut moment = [0.0; 5];
         if env.gravity {
-            let g = Vec2::from(self.surface.gravity());
             for (b, f) in force.iter_mut().enumerate() {
-                *f = g * self.mass_inertia(b).0;
+                *f = self.gravity * self.mass_inertia(b).0;
             }
         }
         let c = body(y, 0);
-        for j in 0..4 {
+        for (j, (kin, a_b, a_c)) in self.hinges(y).iter().enumerate() {
             let leg = body(y, j + 1);
-            let (kin, a_b, a_c) = self.hinge_kinematics(j, &c, &leg);
-            let load = self.hinge.load(&kin, &command(legs, j));
+            let load = self.hinge.load(kin, &command(legs, j));
             // Both bodies take the force at the midpoint of their hinge points, so the pair has
             // no net moment and angular momentum is conserved exactly (the damping part of the
             // force is not along the separation).
@@ -539,17 +549,20 @@ fn hinge_mode_inertia(geom: &Geometry) -> (f64, f64) {
     let arm = geom.arm[0];
     let m_leg_point = point_effective_mass(geom.ml, geom.izc, &arm);
     let m_chassis_point = point_effective_mass(geom.m, geom.izb, &geom.hinge[0]);
-    (reduced(m_leg_point, m_chassis_point), reduced(geom.izc, geom.izb))
+    (
+        reduced(m_leg_point, m_chassis_point),
+        reduced(geom.izc, geom.izb),
+    )
 }
 
-/// Spectral radius (1/s) of the Jacobian of `model`'s right-hand side at state `y` with the
-/// legs held at `legs`: the largest `|λ|` over all its modes, which fixes the RK4 step.
+/// Eigenvalues `(re, im)` (1/s) of the Jacobian of `model`'s right-hand side at state `y` with
+/// the legs held at `legs`: its modes, whose sizes fix the RK4 step.
 ///
 /// The Jacobian is taken by central differences; it is balanced before the eigenvalue solve by
 /// scaling each coordinate with `√m` (mass-normalised) and positions further by a reference
 /// frequency, so the position→velocity block (ones) and the velocity→acceleration block (`k/m`,
 /// up to 1e7) are of one size.
-fn spectral_radius(model: &Relaxed, y: &State, legs: &LegMotion) -> f64 {
+fn spectrum(model: &Relaxed, y: &State, legs: &LegMotion) -> Vec<(f64, f64)> {
     let mass: [f64; 15] = std::array::from_fn(|i| {
         let (m, inertia) = model.mass_inertia(i / 3);
         if i % 3 == 2 {
@@ -588,8 +601,8 @@ fn spectral_radius(model: &Relaxed, y: &State, legs: &LegMotion) -> f64 {
     }
     jac.complex_eigenvalues()
         .iter()
-        .map(|l| l.norm())
-        .fold(0.0, f64::max)
+        .map(|l| (l.re, l.im))
+        .collect()
 }
 
 /// The stiff modes and the RK4 step they allow (module docs).
@@ -617,9 +630,22 @@ fn modes(model: &Relaxed, weight: f64) -> Modes {
     };
     let legs = LegMotion::default();
     let rest = probe.initial_state(0.0, 0.0, 0.0, &legs);
-    m.spectral_radius = spectral_radius(&probe, &rest, &legs);
-    m.step = (settings.step_fraction * std::f64::consts::TAU / m.spectral_radius)
-        .min(FRICTION_STEP / friction_rate);
+    let modes = spectrum(&probe, &rest, &legs);
+    m.spectral_radius = modes.iter().map(|l| l.0.hypot(l.1)).fold(0.0, f64::max);
+    // Oscillatory modes: `step_fraction` of a period. Real (decaying) modes: within RK4's
+    // real-axis stability limit, with their rate scaled to the peak load (the friction mode's
+    // rate grows with F_N up to the load-limited law's reference load).
+    let mut step = f64::INFINITY;
+    for &(re, im) in &modes {
+        let size = re.hypot(im);
+        let limit = if im.abs() > 1e-3 * size {
+            settings.step_fraction * std::f64::consts::TAU / size
+        } else {
+            REAL_MODE_STEP / (size * settings.peak_load_factor)
+        };
+        step = step.min(limit);
+    }
+    m.step = step.min(REAL_MODE_STEP / friction_rate);
     m
 }
 
@@ -641,7 +667,14 @@ impl RoverModel<STATES> for Relaxed {
             let (rho_d, _) = g.leg_com_chassis_rates(j, gam, gam_d, 0.0);
             let r = r_b + q * rho;
             let v = v_b + q * (rho_d + perp(&rho) * omega);
-            put_body(&mut y, j + 1, r, theta + g.phi0[j] + g.sigma * gam, v, omega + g.sigma * gam_d);
+            put_body(
+                &mut y,
+                j + 1,
+                r,
+                theta + g.phi0[j] + g.sigma * gam,
+                v,
+                omega + g.sigma * gam_d,
+            );
         }
         y
     }

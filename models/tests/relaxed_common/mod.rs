@@ -21,7 +21,11 @@ pub fn cubic(t: f64, t0: f64, dur: f64, from: f64, to: f64) -> (f64, f64, f64) {
     if !inside {
         return (g, 0.0, 0.0);
     }
-    (g, d * 6.0 * s * (1.0 - s) / dur, d * (6.0 - 12.0 * s) / (dur * dur))
+    (
+        g,
+        d * 6.0 * s * (1.0 - s) / dur,
+        d * (6.0 - 12.0 * s) / (dur * dur),
+    )
 }
 
 /// A time-scheduled actuation: leg j (cycling 1, 2, 3, 4) opens to `open` (rad) over `dur`
@@ -105,11 +109,80 @@ pub fn state<const N: usize>(stepper: &Stepper<N>) -> SVector<f64, N> {
 /// Geometry of a built-in prototype leg design and surface.
 pub fn rover(design: &str, surface: &str) -> (Geometry, Surface) {
     let r = Rover::builtin(design).unwrap();
-    (Geometry::new(&r, Hand::Right), Surface::builtin(surface).unwrap())
+    (
+        Geometry::new(&r, Hand::Right),
+        Surface::builtin(surface).unwrap(),
+    )
 }
 
 /// The relaxed model of `design` on `surface` with `settings`.
 pub fn relaxed(design: &str, surface: &str, settings: RelaxedSettings) -> Relaxed {
     let (g, s) = rover(design, surface);
     Relaxed::new(g, s, settings).unwrap()
+}
+
+/// Leg moves recorded as `(leg, start time (s), change of γ (rad))`, each a rest-to-rest cubic
+/// of duration `dur` (s).
+#[derive(Clone, Debug, Default)]
+pub struct Moves {
+    pub dur: f64,
+    pub list: Vec<(usize, f64, f64)>,
+}
+
+impl Moves {
+    pub fn at(&self, t: f64) -> LegMotion {
+        let mut m = LegMotion::default();
+        for &(j, t0, delta) in &self.list {
+            if t0 >= t {
+                continue;
+            }
+            let (g, gd, gdd) = cubic(t, t0, self.dur, 0.0, delta);
+            m.gamma[j] += g;
+            m.gamma_dot[j] += gd;
+            m.gamma_ddot[j] += gdd;
+        }
+        m
+    }
+}
+
+/// Records an actuated-rolling leg schedule on the no-slip model with the paper's rule: leg j
+/// opens by `open` (rad) when the chassis angle passes its open angle θ_Oj and closes at
+/// θ_Cj = θ_Oj + `range` (rad); the open angles are phased 90° and leg j's is
+/// `theta_o1 − (j−1)·90°` (mod 360°). Actuation runs until `t_stop` (s); the run lasts `t_end`.
+pub fn record_moves(
+    ns: &trrex_models::cylinder::noslip::NoSlip,
+    theta_o1: f64,
+    range: f64,
+    open: f64,
+    dur: f64,
+    t_stop: f64,
+    t_end: f64,
+) -> Moves {
+    use std::cell::RefCell;
+    use std::f64::consts::{FRAC_PI_2, TAU};
+    let moves = RefCell::new(Moves { dur, list: vec![] });
+    let legs = |t| moves.borrow().at(t);
+    let mut st = ns.stepper(0.0, ns.initial_state(0.0, 0.0, 0.0, &LegMotion::default()));
+    let mut sys = Driven { model: ns, legs };
+    let mut open_now = [false; 4];
+    let dt = 1e-3;
+    let n = (t_end / dt).round() as usize;
+    for k in 1..=n {
+        let t = k as f64 * dt;
+        advance(&mut st, &mut sys, t);
+        if t >= t_stop {
+            continue;
+        }
+        let theta = state(&st)[0];
+        for (j, is_open) in open_now.iter_mut().enumerate() {
+            let phase = (theta - (theta_o1 - j as f64 * FRAC_PI_2)).rem_euclid(TAU);
+            let inside = phase < range;
+            if inside != *is_open {
+                *is_open = inside;
+                let delta = if inside { open } else { -open };
+                moves.borrow_mut().list.push((j, t, delta));
+            }
+        }
+    }
+    moves.into_inner()
 }
