@@ -7,7 +7,8 @@ use relaxed_common::*;
 use trrex_models::cylinder::geometry::LegMotion;
 use trrex_models::cylinder::noslip::NoSlip;
 use trrex_models::cylinder::relaxed::RelaxedSettings;
-use trrex_models::cylinder::sim::RoverModel;
+use trrex_models::cylinder::sim::{RoverModel, Stepper};
+use trrex_models::integrate::FixedStep;
 
 /// Runs both models under `legs` from `(θ0, ω0)` to `t_end`, comparing every `dt`; returns the
 /// largest |Δθ| (rad), |Δω| (rad/s) and |ΔF_N| (N), and the final θ.
@@ -83,4 +84,40 @@ fn coasting_with_closed_legs_agrees() {
     );
     assert!(th > 5.0);
     assert!(d_th < 1e-3 && d_om < 1e-3, "dθ {d_th}, dω {d_om}");
+}
+
+#[test]
+fn the_chosen_step_is_converged() {
+    // Same actuated run with the model's step and half of it: the difference must be far below
+    // the agreement with the no-slip model (the step is not what limits the accuracy).
+    let (g, s) = rover("B", "surface2");
+    let ns = NoSlip::new(g, s);
+    let moves = record_moves(
+        &ns,
+        (-100f64).to_radians(),
+        80f64.to_radians(),
+        1.2,
+        0.4,
+        5.0,
+        5.0,
+    );
+    let rx = relaxed("B", "surface2", RelaxedSettings::default());
+    let legs = |t| moves.at(t);
+    let y0 = rx.initial_state(0.0, 0.0, 0.0, &legs(0.0));
+    let run = |h: f64| {
+        let mut st = Stepper::Fixed(FixedStep::new(h, 0.0, y0));
+        let mut sys = Driven { model: &rx, legs };
+        advance(&mut st, &mut sys, 5.0);
+        state(&st)
+    };
+    let (full, half) = (run(rx.step()), run(0.5 * rx.step()));
+    let d_th = (full[2] - half[2]).abs();
+    let d_x = (full[0] - half[0]).abs();
+    println!(
+        "step {:.3e} s vs half: |dtheta| {d_th:.2e} rad, |dx| {d_x:.2e} m at theta {:.3} rad",
+        rx.step(),
+        full[2]
+    );
+    assert!(full[2].abs() > 1.0);
+    assert!(d_th < 1e-5 && d_x < 1e-5, "dθ {d_th}, dx {d_x}");
 }

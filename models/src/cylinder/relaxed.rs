@@ -43,7 +43,8 @@
 //! `p = Rw + y_B` (B sits at `y_B = −(Rw − p)`), the contact point is `P = (x_B, 0)`, the lever
 //! `r_P/B = (0, Rw − p)`, and the slip velocity `v_P,x = ẋ_B − (Rw − p) θ̇`. Forces on the
 //! chassis: normal `F_N = max(0, k_c p + c_c ṗ)` along `−y` and friction
-//! `F_fr = −μ_s F_N tanh(v_P,x / v_ε)` along `+x`, both at P; rolling resistance
+//! `F_fr = −μ_s F_N tanh(v_P,x / v_ε)` along `+x` (regularised Coulomb with μ = μ_s, since the
+//! no-slip model's surfaces give only μ_s), both at P; rolling resistance
 //! `−C_rr |F_N| tanh(ẋ_B / (Rw θ̇_trig))` along `+x` through B (the no-slip model's
 //! `tanh(θ̇/θ̇_trig)` with `ẋ_B = Rw θ̇`). The moment of the ground on the chassis about B is
 //! `r_P/B × F = −(Rw − p) F_fr`, the no-slip model's `−Rw F_fr` to first order in p.
@@ -52,32 +53,47 @@
 //!
 //! The dissertation sizes each connection by `k = F_peak/ε` for a required resolution ε and the
 //! peak force at the connection, dampers for critical damping, and the ground damping from a
-//! coefficient of restitution ([`RelaxedSettings`], defaults in brackets, numbers for the
-//! prototype with leg design B, total mass 29.70 kg, weight W = 291.3 N):
+//! coefficient of restitution ([`RelaxedSettings`], defaults in brackets; numbers for the
+//! prototype with leg design B on Surface 2, total mass 29.70 kg, weight W = 291.3 N):
 //!
 //! * ground: the static sink under the weight is the resolution δ_c [10 µm], `k_c = W/δ_c`
-//!   (2.91e7 N/m); restitution e [0.2, Chrono's rover-demo value] gives ζ = 0.456 and
-//!   `c_c = 2ζ√(k_c m_tot)` (2.68e4 N s/m); bounce mode `√(k_c/m_tot)` = 990 rad/s.
+//!   (2.91e7 N/m); restitution e [0.2, Chrono's rover-demo value] gives
+//!   `ζ = −ln e/√(π² + ln² e)` = 0.456 and `c_c = 2ζ√(k_c m_tot)` (2.68e4 N s/m); bounce mode
+//!   `√(k_c/m_tot)` = 990 rad/s.
 //! * hinge, linear: the peak hinge force is the leg's weight plus its centripetal load at the
 //!   design speed Ω_d [4π rad/s, the controller's limiting speed], `F_peak = m_L(g + Ω_d² Rw)`
-//!   (102.5 N); resolution ε [0.1 mm] gives `k = 1.03e6 N/m`; the separation mode's effective
+//!   (102.5 N); resolution ε [0.1 mm] gives `k` = 1.03e6 N/m; the separation mode's effective
 //!   mass is the series combination of the two hinge points' effective masses (0.189 kg), so
-//!   ω = 2330 rad/s — the stiffest mode, critically damped.
-//! * hinge, torsional: peak torque `F_peak |d|` (25.3 N m), resolution [0.1 mrad], `k_t` =
-//!   2.53e5 N m/rad, reduced inertia of leg-about-hinge and chassis (0.094 kg m²), ω = 1640 rad/s,
-//!   critically damped.
-//! * friction: the tanh regularisation makes a first-order mode with rate
-//!   `λ_f = μ F_N,max/(v_ε m_t)` (1/s), `m_t` the effective mass of the contact point
-//!   (`1/m_t = 1/m_tot + Rw²/I_sys`, 8.6 kg) and `F_N,max` = 2W; v_ε [0.02 m/s] keeps it (2540 1/s) from
-//!   setting the step. Under a friction demand `F < μF_N` the rim creeps at `v_ε atanh(F/μF_N)`;
-//!   the creep shifts x by a few mm over a run but hardly changes θ (tests against the no-slip
-//!   model).
+//!   ω = 2330 rad/s.
+//! * hinge, torsional: peak torque `F_peak |d|` (25.3 N m), resolution [0.3 mrad], `k_t` =
+//!   8.44e4 N m/rad; the torsional pair turns each body about its own centre of mass fastest,
+//!   inertia `IzC·IzB/(IzC + IzB)` (0.0136 kg m²), ω = 2495 rad/s.
+//! * hinge damping: ζ [0.7] of both modes. Critical damping (the dissertation's choice) makes
+//!   the coupled leg translation–rotation modes overdamped, with real eigenvalues near
+//!   `c/m_eff + c_t/IzC` ≈ 1.1e4 1/s that would set the explicit step for no physical benefit;
+//!   at 0.7 every hinge mode stays oscillatory and the step is set by the ground friction.
+//! * friction: the regularisation makes a first-order mode of rate
+//!   `λ_f ≈ μ F_N/(v_ε m_t)` (1/s), `m_t` the effective mass of the contact point
+//!   (`1/m_t = 1/m_tot + Rw²/I_sys`). Under a friction demand `F < μF_N` the rim creeps at
+//!   `v_ε atanh(F/μF_N)`, which turns the chassis by `∫ v_creep/Rw dt` more than the no-slip
+//!   model: the θ difference over a 10 s actuated run scales with v_ε (measured: 6.1e-3 rad at
+//!   v_ε = 0.02 m/s, 1.6e-3 at 5e-3, 7.2e-4 at 2e-3, 4.1e-4 at 1e-3). v_ε [1.5 mm/s] keeps
+//!   that figure near 3e-4 rad. The law is [`FrictionLaw::LoadLimitedCoulomb`]: above the reference load
+//!   `peak_load_factor·W` [1.25 W] the regularisation widens with F_N, so its slope (and λ_f)
+//!   is capped and a load peak cannot destabilise the step.
 //!
 //! # Step
 //!
-//! Fixed-step RK4 ([`crate::integrate::FixedStep`]) with `h = f·2π/ω_max` [f = 0.2: five steps
-//! per period of the stiffest mode, `hω` = 1.26, well inside RK4's stability limit 2.83 on the
-//! imaginary axis and 2.78 on the real axis], and `h ≤ 2/λ_f`. For leg design B: h = 5.4e-4 s.
+//! Fixed-step RK4 ([`crate::integrate::FixedStep`]). The model is linearised at rest (central
+//! differences, balanced, all 30 eigenvalues): each oscillatory mode gets `step_fraction` [0.2]
+//! of its period, `h ≤ 0.2·2π/|λ|` (`h|λ|` = 1.26 inside RK4's imaginary-axis limit 2.83),
+//! each real (decaying) mode `h ≤ 2.5/(|λ| peak_load_factor)` (real-axis limit 2.785; the
+//! friction mode's rate grows with the load up to the reference load). For the prototype the
+//! friction mode binds: h = 1.33e-4 s (leg A, Surface 1), 8.2e-5 s (leg B, Surface 2). Halving
+//! the step changes θ after a 5 s actuated run by 3e-9 rad: the step is chosen for stability,
+//! and accuracy is set by the resolutions. At five steps per period RK4 also damps the stiff
+//! hinge and contact modes numerically (2 % amplitude per step at `hω` = 1.26), so start-up
+//! ringing dies out within a fraction of a second even with undamped hinges.
 
 use super::geometry::{cross, perp, rot, Geometry, LegMotion, Vec2};
 use super::sim::{RoverModel, Stepper};
@@ -127,7 +143,8 @@ pub struct RelaxedSettings {
     pub design_speed: f64,
     /// Friction regularisation velocity v_ε (m/s).
     pub friction_velocity: f64,
-    /// Peak normal force as a multiple of the weight, for the friction-mode step limit (-).
+    /// Reference normal load as a multiple of the weight (-): the friction-mode step limit is
+    /// taken at this load, and above it the friction regularisation widens with the load.
     pub peak_load_factor: f64,
     /// θ̇_trigger of the rolling-resistance sign (rad/s).
     pub theta_dot_trigger: f64,
