@@ -16,28 +16,38 @@
 //!   `x_B = x_B0 + Rw θ`: θ > 0 rolls toward +x.
 //! * Hinges: hinge j sits at `R((j−1)·90°)·(h1, h2)` in the chassis frame (`R(a)` the planar
 //!   rotation by `a`). `|h| = 0.359 m` for the prototype, inside the 0.394 m rim.
-//! * Leg frame C_j (closed): its `x` axis is the rim tangent at the hinge pointing in the
-//!   positive sense, `t_j = R(90°)·ĥ_j`; its `y` axis `R(90°)·t_j = −ĥ_j` points toward the
-//!   centre. The leg's centre of mass is at `(lx, ly)` in this frame, i.e. at
-//!   `h_j + lx·t_j − ly·ĥ_j`, a distance `sqrt((|h|−ly)² + lx²)` from B: 0.378 m for leg design
-//!   A and 0.392 m for B, inside the 0.3937 m circle, as a quarter of the rim must be. Leg design
-//!   C (lead weights at the leg tips, 0.403 m) and the dissertation's design candidates (lx
-//!   chosen as a design variable: 0.385 m and 0.447 m against Rw = 0.375 m) put the centre of
-//!   mass slightly outside the rim in this reading; the prototype rolls on disks about B
-//!   (paper §3.1.1), so tip masses beyond the rim are physical, and nothing in the model needs
-//!   the centre of mass inside. The alternative reading (leg x axis along the chord between
-//!   hinges) puts leg A's centre of mass 0.22 m from B, far inside a thin quarter shell whose
-//!   centroid is at 0.9·|h| = 0.32 m, so the tangent reading is kept. A closed leg
-//!   therefore spans the rim from its own hinge (chassis angle ≈ 20.5° for leg 1) forward to the
-//!   next hinge (≈ 110.5°). With all four legs closed their centres of mass are the same vector
-//!   turned by 0°, 90°, 180°, 270°, so they sum to zero: the system centre of mass is at B (the
-//!   prototype was balanced so; checked in the tests).
-//! * Leg angle γ_j: **γ ≥ 0 is the opening angle**. A positive (right-handed) turn of the leg
-//!   about its hinge moves its free end toward the centre, so opening is a negative turn: the leg
-//!   frame is at `φ_j = φ_j0 − γ_j` in the chassis frame, `φ_j0 = angle(ĥ_j) + 90°`. The sign is
-//!   kept in [`Geometry::sigma`] (−1); the mirror image of the rover (`Hand::Left`, hinges and
-//!   centres of mass reflected in the chassis y axis, legs opening with a positive turn) has
-//!   `sigma = +1`, which is what the mirror-symmetry test uses.
+//! * Leg frame C_j (closed): its `x` axis is the rim tangent at the hinge, `t_j = R(−90°)·ĥ_j`,
+//!   pointing back along the rim from the hinge (toward smaller chassis angles); its `y` axis
+//!   points from the hinge toward the centre, `−ĥ_j`. The leg's centre of mass is at `(lx, ly)` in
+//!   this frame, i.e. at `h_j + lx·t_j − ly·ĥ_j`, a distance `sqrt((|h|−ly)² + lx²)` from B: 0.378
+//!   m for leg design A and 0.392 m for B, inside the 0.3937 m circle, as a quarter of the rim
+//!   must be. (With `y` toward the centre this frame is left-handed in the ground axes; only its
+//!   orientation angle, that of `x`, enters the dynamics.) Leg design C (lead weights at the leg
+//!   tips, 0.403 m) and the dissertation's design candidates (lx chosen as a design variable:
+//!   0.385 m and 0.447 m against Rw = 0.375 m) put the centre of mass slightly outside the rim in
+//!   this reading; the prototype rolls on disks about B (paper §3.1.1), so tip masses beyond the
+//!   rim are physical, and nothing in the model needs the centre of mass inside. The alternative
+//!   reading (leg `x` along the chord between hinges) puts leg A's centre of mass 0.22 m from B,
+//!   far inside a thin quarter shell whose centroid is at 0.9·|h| = 0.32 m, so the tangent reading
+//!   is kept. A closed leg spans the rim from its hinge (chassis angle ≈ 20.5° for leg 1) back to
+//!   the previous hinge (≈ −69.5°). With all four legs closed their centres of mass are the same
+//!   vector turned by 0°, 90°, 180°, 270°, so they sum to zero: the system centre of mass is at B
+//!   (the prototype was balanced so; checked in the tests).
+//! * Which way the legs point along the rim is the one thing the text cannot fix (a tangent
+//!   either way puts the centre of mass inside). It was decided by the dynamics: with the legs
+//!   pointing back from their hinges (this reading), a leg opening in the upper half of the rover
+//!   throws its centre of mass toward +x while it is still well off the ground, so actuated
+//!   rolling goes toward +x with the hinge end of each leg leading — θ̈ ≈ 0.47 rad/s² from a leg
+//!   fully off the ground (leg B, γ = 1 rad), against at most 0.41 rad/s² just before the leg
+//!   touches down in the other reading (which then rolls best toward −x). The two are mirror
+//!   images of one rover; [`Hand::Left`] is the other one.
+//! * Leg angle γ_j: **γ ≥ 0 is the opening angle**. A positive (right-handed: `x` toward `y`)
+//!   turn of the leg about its hinge moves its free end, which lies at `−90°` along the rim,
+//!   outward: opening is a positive turn, and the leg frame is at `φ_j = φ_j0 + γ_j` in the
+//!   chassis frame, `φ_j0 = angle(ĥ_j) − 90°`. The sign is kept in [`Geometry::sigma`] (+1); the
+//!   mirror image (`Hand::Left`: hinges and centres of mass reflected in the chassis y axis,
+//!   legs pointing forward from their hinges and opening with a negative turn) has `sigma = −1`,
+//!   which the mirror-symmetry test uses.
 //! * Whatever the hinge position, opening a leg by γ moves its centre of mass by
 //!   `|(lx, ly)|·2·sin(γ/2)` (a chord of the circle about the hinge), so the drive torque an open
 //!   leg produces scales with `mL·|(lx, ly)|·2 sin(γ/2)`.
@@ -104,11 +114,11 @@ impl LegMotion {
 /// Which way the legs are built (the rover and its mirror image).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum Hand {
-    /// The prototype: legs extend from their hinge in the positive sense and open with a
-    /// negative turn (σ = −1).
+    /// The prototype as read here: legs extend from their hinge back along the rim (toward
+    /// smaller chassis angles) and open with a positive turn (σ = +1).
     #[default]
     Right,
-    /// Mirror image in the chassis y axis (σ = +1).
+    /// Mirror image in the chassis y axis (σ = −1).
     Left,
 }
 
@@ -149,7 +159,7 @@ pub struct Geometry {
     pub arm: [Vec2; 4],
     /// Closed-leg frame orientation φ_j0 in the chassis frame (rad).
     pub phi0: [f64; 4],
-    /// Turn of a leg relative to the chassis per unit opening angle: −1 (right hand) or +1.
+    /// Turn of a leg relative to the chassis per unit opening angle: +1 (right hand) or −1.
     pub sigma: f64,
     /// Chassis mass M (kg).
     pub m: f64,
@@ -166,9 +176,9 @@ impl Geometry {
     pub fn new(rover: &Rover, hand: Hand) -> Self {
         let h = Vec2::new(rover.h1, rover.h2);
         let h_hat = h / h.norm();
-        let t = perp(&h_hat);
+        let t = -perp(&h_hat);
         let arm0 = t * rover.lx - h_hat * rover.ly;
-        let phi00 = h.y.atan2(h.x) + std::f64::consts::FRAC_PI_2;
+        let phi00 = h.y.atan2(h.x) - std::f64::consts::FRAC_PI_2;
         let mut hinge = [Vec2::zeros(); 4];
         let mut arm = [Vec2::zeros(); 4];
         let mut phi0 = [0.0; 4];
@@ -187,8 +197,8 @@ impl Geometry {
             }
         }
         let sigma = match hand {
-            Hand::Right => -1.0,
-            Hand::Left => 1.0,
+            Hand::Right => 1.0,
+            Hand::Left => -1.0,
         };
         Self {
             rw: rover.rw,
@@ -256,7 +266,7 @@ impl Geometry {
     }
 
     /// Chassis-frame polar angle span `[start, end]` (rad) of leg j's rim when closed: from its
-    /// hinge to the next hinge in the direction the leg extends (for ground-interference checks).
+    /// hinge to the neighbouring hinge in the direction the leg extends (ground interference).
     pub fn leg_span_chassis(&self, j: usize) -> (f64, f64) {
         let a = self.hinge[j].y.atan2(self.hinge[j].x);
         let quarter = -self.sigma * std::f64::consts::FRAC_PI_2;

@@ -18,10 +18,19 @@
 //! - `sim` — the driver combining formulation, actuators, controller and monitors.
 
 pub mod geometry;
+pub mod monitor;
 pub mod noslip;
 pub mod relaxed;
 pub mod sim;
 
+use crate::actuator::{ActuatorConfig, Linkage, Profile};
+use crate::controller::ControllerConfig;
+use crate::integrate::IntegrationError;
+use crate::params::{check, ParamError, Rover, Rule};
+use crate::terrain::Surface;
+use geometry::Hand;
+use monitor::MonitorConfig;
+use relaxed::RelaxedSettings;
 use serde::{Deserialize, Serialize};
 
 /// Equations of motion used by a [`Simulation`] (FMU parameter `formulation`).
@@ -46,10 +55,123 @@ pub enum ControllerMode {
     DynamicRanges,
 }
 
-/// Everything that defines a cylinder run. STUB: fields to be filled by the physics helper
-/// (rover geometry and masses, surface, actuator, controller settings, formulation, θ0, ω0).
+/// Everything that defines a cylinder run: rover, surface, actuator, controller, formulation,
+/// monitors and initial state. `serde` with `deny_unknown_fields`; [`CylinderConfig::validate`]
+/// names the offending field.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct CylinderConfig {}
+#[serde(deny_unknown_fields)]
+pub struct CylinderConfig {
+    /// Rover geometry and masses.
+    pub rover: Rover,
+    /// Ground surface.
+    pub surface: Surface,
+    /// Which way the legs are built (the prototype, or its mirror image).
+    #[serde(default)]
+    pub hand: Hand,
+    /// Leg actuation profile and opening angle.
+    pub actuator: ActuatorConfig,
+    /// Where leg commands come from.
+    pub controller_mode: ControllerMode,
+    /// Built-in controller settings (ranges; `dynamic` is set from `controller_mode`).
+    pub controller: ControllerConfig,
+    /// Equations of motion.
+    #[serde(default)]
+    pub formulation: Formulation,
+    /// Settings of the constraint-relaxation model.
+    #[serde(default)]
+    pub relaxed: RelaxedSettings,
+    /// Monitor thresholds.
+    #[serde(default)]
+    pub monitor: MonitorConfig,
+    /// Start time (s).
+    #[serde(default)]
+    pub t0: f64,
+    /// Initial chassis angle θ0 (rad).
+    #[serde(default)]
+    pub theta0: f64,
+    /// Initial chassis rate θ̇0 (rad/s).
+    #[serde(default)]
+    pub omega0: f64,
+    /// Initial travel of B (m).
+    #[serde(default)]
+    pub x0: f64,
+}
+
+/// The controller setting chosen once for all five prototype cases (paper §4; see
+/// `tests/cylinder_cases.rs`): leg 1 opens at u = θ_O1, each leg stays open over a range R.
+pub const PROTOTYPE_CONTROLLER: ControllerConfig = ControllerConfig {
+    open_angle: -1.2,
+    range: 0.9,
+    dynamic: false,
+    omega_limit: 4.0 * std::f64::consts::PI,
+    direction: 1.0,
+};
+
+/// Opening angle of the prototype's legs (rad) with the piston linkage.
+pub const PROTOTYPE_OPENING: f64 = 1.0;
+
+impl CylinderConfig {
+    /// A prototype run: leg design `leg` (`A`, `B`, `C`) on a built-in surface (`surface1`,
+    /// `surface2`), piston actuators, the [`PROTOTYPE_CONTROLLER`] with static ranges, no-slip
+    /// formulation, at rest at θ = 0.
+    pub fn prototype(leg: &str, surface: &str) -> Result<Self, ParamError> {
+        Ok(Self {
+            rover: Rover::builtin(leg)?,
+            surface: Surface::builtin(surface)?,
+            hand: Hand::Right,
+            actuator: ActuatorConfig {
+                profile: Profile::Piston(Linkage::prototype()),
+                opening_angle: PROTOTYPE_OPENING,
+            },
+            controller_mode: ControllerMode::StaticRanges,
+            controller: PROTOTYPE_CONTROLLER,
+            formulation: Formulation::NoSlip,
+            relaxed: RelaxedSettings::default(),
+            monitor: MonitorConfig::default(),
+            t0: 0.0,
+            theta0: 0.0,
+            omega0: 0.0,
+            x0: 0.0,
+        })
+    }
+
+    /// Validates every part, naming the offending field.
+    pub fn validate(&self) -> Result<(), ParamError> {
+        self.rover.validate()?;
+        self.surface.validate()?;
+        self.actuator.validate()?;
+        self.controller.validate()?;
+        self.monitor.validate()?;
+        for (name, v) in [("t0", self.t0), ("theta0", self.theta0), ("omega0", self.omega0), ("x0", self.x0)] {
+            check(name, v, Rule::Finite)?;
+        }
+        Ok(())
+    }
+}
+
+/// Why a simulation call failed.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum SimError {
+    /// Invalid configuration.
+    #[error(transparent)]
+    Param(#[from] ParamError),
+    /// The integrator failed.
+    #[error(transparent)]
+    Integration(#[from] IntegrationError),
+    /// The relaxed model rejected its settings.
+    #[error("relaxed model: {0}")]
+    Relaxed(String),
+    /// An input was rejected (nothing changed).
+    #[error("{what}: {reason}, got {value}")]
+    Input {
+        /// Which input.
+        what: String,
+        /// What is required.
+        reason: &'static str,
+        /// The offending value.
+        value: f64,
+    },
+}
 
 /// Outputs at the current time (SI units; see SPEC "Cylinder FMU interface").
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -78,8 +200,17 @@ pub struct Outputs {
     pub interference: bool,
     /// Rolling stopped while actuating (latched).
     pub stalled: bool,
+    /// Time slip was first detected (s).
+    pub slip_time: Option<f64>,
+    /// Time ground interference first happened (s).
+    pub interference_time: Option<f64>,
+    /// Time the stall was detected (s).
+    pub stall_time: Option<f64>,
 }
 
-/// A running simulation. STUB: to be written by the physics helper.
+/// A running simulation (see [`sim`] for the driver). A clone is a bit-exact snapshot.
 #[derive(Clone, Debug, Serialize, Deserialize)]
-pub struct Simulation {}
+pub struct Simulation {
+    config: CylinderConfig,
+    engine: sim::Engine,
+}

@@ -19,9 +19,19 @@
 //! The whole `Simulation` (model, integrator with its dense-output state, actuators, controller,
 //! monitors, counters) is `Clone + Serialize + Deserialize`, so a clone is a bit-exact snapshot.
 
-use super::geometry::LegMotion;
-use crate::integrate::{Dopri5, FixedStep};
+use super::geometry::{Geometry, LegMotion};
+use super::monitor::{self, Monitors};
+use super::noslip::NoSlip;
+use super::relaxed::{self, Relaxed};
+use super::{ControllerMode, CylinderConfig, Formulation, Outputs, SimError, Simulation};
+use crate::actuator::LegActuator;
+use crate::controller::{Action, Controller};
+use crate::integrate::{
+    Counters, Direction, Dopri5, EventFunctions, FixedStep, IntegrationError, OdeSystem, Stop,
+};
+use crate::terrain::Surface;
 use nalgebra::SVector;
+use serde::{Deserialize, Serialize};
 
 /// A formulation of the cylinder's equations of motion on an `N`-dimensional state.
 pub trait RoverModel<const N: usize> {
@@ -52,4 +62,411 @@ pub enum Stepper<const N: usize> {
     Adaptive(Dopri5<N>),
     /// Fixed-step path (stiff penalty models).
     Fixed(FixedStep<N>),
+}
+
+impl<const N: usize> Stepper<N> {
+    /// Current time (s) and state.
+    pub fn state(&self) -> (f64, &SVector<f64, N>) {
+        match self {
+            Stepper::Adaptive(s) => s.state(),
+            Stepper::Fixed(s) => s.state(),
+        }
+    }
+
+    /// Drops cached derivatives after the system changed.
+    pub fn restart(&mut self) {
+        match self {
+            Stepper::Adaptive(s) => s.restart(),
+            Stepper::Fixed(s) => s.restart(),
+        }
+    }
+
+    /// Integrates to `t_end` or the first event.
+    pub fn advance<S: OdeSystem<N>, E: EventFunctions<N>>(
+        &mut self,
+        sys: &mut S,
+        events: &E,
+        t_end: f64,
+    ) -> Result<Stop, IntegrationError> {
+        match self {
+            Stepper::Adaptive(s) => s.advance(sys, events, t_end),
+            Stepper::Fixed(s) => s.advance(sys, events, t_end),
+        }
+    }
+
+    /// Work counters.
+    pub fn counters(&self) -> Counters {
+        match self {
+            Stepper::Adaptive(s) => s.counters(),
+            Stepper::Fixed(s) => s.counters(),
+        }
+    }
+}
+
+/// The legs' motion at `t` from the four actuators.
+pub fn leg_motion(actuators: &[LegActuator; 4], t: f64) -> LegMotion {
+    let mut m = LegMotion::default();
+    for (j, a) in actuators.iter().enumerate() {
+        (m.gamma[j], m.gamma_dot[j], m.gamma_ddot[j]) = a.motion(t);
+    }
+    m
+}
+
+/// The model driven by the actuators, as an ODE system.
+struct Driven<'a, M> {
+    model: &'a M,
+    actuators: &'a [LegActuator; 4],
+}
+
+impl<const N: usize, M: RoverModel<N>> OdeSystem<N> for Driven<'_, M> {
+    fn rhs(&mut self, t: f64, y: &SVector<f64, N>, dy: &mut SVector<f64, N>) {
+        self.model.rhs(t, y, &leg_motion(self.actuators, t), dy);
+    }
+}
+
+/// Controller and monitor events watched during integration.
+struct Watch<'a, M> {
+    model: &'a M,
+    actuators: &'a [LegActuator; 4],
+    controller: &'a Controller,
+    monitors: &'a Monitors,
+    mu_s: f64,
+}
+
+impl<const N: usize, M: RoverModel<N>> EventFunctions<N> for Watch<'_, M> {
+    fn count(&self) -> usize {
+        Controller::EVENTS + monitor::COUNT
+    }
+
+    fn eval(&self, t: f64, y: &SVector<f64, N>, g: &mut [f64]) {
+        let (theta, omega, _) = self.model.theta_omega_x(y);
+        self.controller.event_values(theta, &mut g[..Controller::EVENTS]);
+        let legs = leg_motion(self.actuators, t);
+        let (f_n, f_fr) = self.model.ground_forces(t, y, &legs);
+        let (u, du) = (self.controller.progress(theta), self.controller.progress(omega));
+        let g_mon = &mut g[Controller::EVENTS..];
+        self.monitors
+            .event_values(u, du, theta, f_n, f_fr, self.mu_s, g_mon);
+    }
+
+    fn direction(&self, i: usize) -> Direction {
+        if i < Controller::EVENTS {
+            self.controller.event_direction(i)
+        } else {
+            Monitors::event_direction(i - Controller::EVENTS)
+        }
+    }
+}
+
+/// One formulation with everything that drives it (generic over the state size).
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(bound(serialize = "M: Serialize", deserialize = "M: serde::de::DeserializeOwned"))]
+pub struct Runner<M, const N: usize> {
+    model: M,
+    stepper: Stepper<N>,
+    actuators: [LegActuator; 4],
+    controller: Controller,
+    monitors: Monitors,
+    mode: ControllerMode,
+    surface: Surface,
+    commands: [f64; 4],
+    actuate: bool,
+    events: u64,
+}
+
+impl<const N: usize, M: RoverModel<N>> Runner<M, N> {
+    /// A runner for `model` from the configuration's initial state.
+    pub fn new(model: M, cfg: &CylinderConfig, geom: &Geometry) -> Self {
+        let actuators = std::array::from_fn(|_| LegActuator::new(cfg.actuator, cfg.t0, 0.0));
+        let legs = leg_motion(&actuators, cfg.t0);
+        let y0 = model.initial_state(cfg.theta0, cfg.omega0, cfg.x0, &legs);
+        let stepper = model.stepper(cfg.t0, y0);
+        Self {
+            model,
+            stepper,
+            actuators,
+            controller: Controller::new(cfg.controller, geom.sigma),
+            monitors: Monitors::new(cfg.monitor, geom),
+            mode: cfg.controller_mode,
+            surface: cfg.surface,
+            commands: [0.0; 4],
+            actuate: false,
+            events: 0,
+        }
+    }
+
+    /// Current time (s).
+    pub fn time(&self) -> f64 {
+        self.stepper.state().0
+    }
+
+    /// The formulation.
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &Controller {
+        &self.controller
+    }
+
+    /// The monitors.
+    pub fn monitors(&self) -> &Monitors {
+        &self.monitors
+    }
+
+    fn theta_omega_x(&self) -> (f64, f64, f64) {
+        self.model.theta_omega_x(self.stepper.state().1)
+    }
+
+    /// Sets leg j's command (used directly in `Inputs` mode; stored otherwise).
+    pub fn set_leg_command(&mut self, j: usize, cmd: f64) {
+        self.commands[j] = cmd;
+        if self.mode == ControllerMode::Inputs {
+            self.command_leg(j, cmd);
+        }
+    }
+
+    fn command_leg(&mut self, j: usize, cmd: f64) {
+        let t = self.time();
+        let before = self.actuators[j].command();
+        self.actuators[j].set_command(t, cmd);
+        if cmd > before {
+            let (theta, _, _) = self.theta_omega_x();
+            self.monitors.on_leg_opened(j, t, theta);
+        }
+        self.stepper.restart();
+    }
+
+    /// Starts or stops the built-in controller (ignored in `Inputs` mode).
+    pub fn set_actuate(&mut self, on: bool) {
+        if on == self.actuate || self.mode == ControllerMode::Inputs {
+            self.actuate = on;
+            return;
+        }
+        self.actuate = on;
+        let t = self.time();
+        let (theta, omega, _) = self.theta_omega_x();
+        let open = if on {
+            self.controller.start(theta, omega)
+        } else {
+            self.controller.stop();
+            [false; 4]
+        };
+        self.monitors
+            .watch_progress(on, self.controller.progress(theta), t);
+        for (j, o) in open.iter().enumerate() {
+            self.command_leg(j, if *o { 1.0 } else { 0.0 });
+        }
+    }
+
+    fn apply(&mut self, actions: Vec<Action>) {
+        for a in actions {
+            match a {
+                Action::Open(j) => self.command_leg(j, 1.0),
+                Action::Close(j) => self.command_leg(j, 0.0),
+            }
+        }
+    }
+
+    /// Integrates to `t_end` exactly, handling events, actuator breakpoints and stall deadlines.
+    pub fn advance_to(&mut self, t_end: f64) -> Result<(), IntegrationError> {
+        while self.time() < t_end {
+            let t = self.time();
+            let mut t_stop = t_end;
+            for a in &self.actuators {
+                if let Some(b) = a.next_breakpoint(t) {
+                    t_stop = t_stop.min(b);
+                }
+            }
+            if let Some(d) = self.monitors.stall_deadline() {
+                if d > t {
+                    t_stop = t_stop.min(d);
+                }
+            }
+            let stop = {
+                let mut sys = Driven { model: &self.model, actuators: &self.actuators };
+                let watch = Watch {
+                    model: &self.model,
+                    actuators: &self.actuators,
+                    controller: &self.controller,
+                    monitors: &self.monitors,
+                    mu_s: self.surface.mu_s,
+                };
+                self.stepper.advance(&mut sys, &watch, t_stop)?
+            };
+            match stop {
+                Stop::Reached => {
+                    if t_stop < t_end {
+                        // a leg profile switched phase (γ̈ jumps) or a stall deadline came
+                        self.monitors.check_stall(self.time());
+                        self.stepper.restart();
+                    }
+                }
+                Stop::Event { index, t } => {
+                    self.events += 1;
+                    self.on_event(index, t);
+                    self.stepper.restart();
+                }
+            }
+        }
+        self.monitors.check_stall(self.time());
+        Ok(())
+    }
+
+    fn on_event(&mut self, index: usize, t: f64) {
+        let (theta, omega, _) = self.theta_omega_x();
+        if index < Controller::EVENTS {
+            let mut actions = self.controller.on_event(index, theta, omega);
+            actions.extend(self.controller.catch_up(theta, omega));
+            self.apply(actions);
+        } else {
+            let legs = leg_motion(&self.actuators, t);
+            let gamma = self.model.leg_angles(self.stepper.state().1, &legs);
+            let u = self.controller.progress(theta);
+            self.monitors
+                .on_event(index - Controller::EVENTS, t, theta, omega, u, &gamma);
+        }
+    }
+
+    /// Outputs at the current time.
+    pub fn outputs(&self) -> Outputs {
+        let (t, y) = self.stepper.state();
+        let (theta, omega, x) = self.model.theta_omega_x(y);
+        let legs = leg_motion(&self.actuators, t);
+        let (f_n, f_fr) = self.model.ground_forces(t, y, &legs);
+        let slip_ratio = Monitors::slip_ratio(f_n, f_fr, self.surface.mu_s);
+        let m = &self.monitors;
+        Outputs {
+            theta,
+            omega,
+            x,
+            gamma: self.model.leg_angles(y, &legs),
+            gamma_dot: legs.gamma_dot,
+            f_n,
+            f_fr,
+            slip_ratio,
+            energy: self.model.energy(y, &legs),
+            slipping: slip_ratio >= 1.0 || m.slip.on(),
+            interference: m.interference.on(),
+            stalled: m.stall.on(),
+            slip_time: m.slip.first,
+            interference_time: m.interference.first,
+            stall_time: m.stall.first,
+        }
+    }
+
+    /// Work counters (rhs evaluations, steps, events).
+    pub fn counters(&self) -> Counters {
+        let mut c = self.stepper.counters();
+        c.events = self.events;
+        c
+    }
+}
+
+/// The formulation-specific runner inside a [`Simulation`].
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub enum Engine {
+    /// One-DOF no-slip model on Dopri5.
+    NoSlip(Box<Runner<NoSlip, 2>>),
+    /// 15-DOF constraint-relaxation model.
+    Relaxed(Box<Runner<Relaxed, { relaxed::STATES }>>),
+}
+
+/// Runs `$body` with `$r` bound to the runner, whatever the formulation.
+macro_rules! with_runner {
+    ($engine:expr, $r:ident => $body:expr) => {
+        match $engine {
+            Engine::NoSlip($r) => $body,
+            Engine::Relaxed($r) => $body,
+        }
+    };
+}
+
+impl Simulation {
+    /// A simulation of `config` at its initial state (actuation off).
+    pub fn new(mut config: CylinderConfig) -> Result<Self, SimError> {
+        config.validate()?;
+        config.controller.dynamic = config.controller_mode == ControllerMode::DynamicRanges;
+        let geom = Geometry::new(&config.rover, config.hand);
+        let engine = match config.formulation {
+            Formulation::NoSlip => {
+                let mut model = NoSlip::new(geom, config.surface);
+                model.x_offset = config.x0 - geom.rw * config.theta0;
+                Engine::NoSlip(Box::new(Runner::new(model, &config, &geom)))
+            }
+            Formulation::Relaxed => {
+                let model = Relaxed::new(geom, config.surface, config.relaxed)
+                    .map_err(|e| SimError::Relaxed(e.to_string()))?;
+                Engine::Relaxed(Box::new(Runner::new(model, &config, &geom)))
+            }
+        };
+        Ok(Self { config, engine })
+    }
+
+    /// The configuration this simulation runs.
+    pub fn config(&self) -> &CylinderConfig {
+        &self.config
+    }
+
+    /// Current time (s).
+    pub fn time(&self) -> f64 {
+        with_runner!(&self.engine, r => r.time())
+    }
+
+    /// Integrates exactly to `t` (s), locating controller and monitor events inside. `t` must be
+    /// finite and not before the current time; on an integration failure the error is returned.
+    pub fn advance_to(&mut self, t: f64) -> Result<(), SimError> {
+        let now = self.time();
+        if !t.is_finite() || t < now {
+            return Err(SimError::Input {
+                what: "advance_to".into(),
+                reason: "time must be finite and not before the current time",
+                value: t,
+            });
+        }
+        with_runner!(&mut self.engine, r => r.advance_to(t))?;
+        Ok(())
+    }
+
+    /// Commands leg `j` (0-based, 0..4) to `cmd` (0 closed … 1 fully open; finite values are
+    /// clamped to [0, 1]). Acts in `ControllerMode::Inputs`; stored otherwise.
+    pub fn set_leg_command(&mut self, j: usize, cmd: f64) -> Result<(), SimError> {
+        if j >= 4 {
+            return Err(SimError::Input {
+                what: "leg index".into(),
+                reason: "must be 0..=3",
+                value: j as f64,
+            });
+        }
+        if !cmd.is_finite() {
+            return Err(SimError::Input {
+                what: format!("leg[{}].cmd", j + 1),
+                reason: "must be finite",
+                value: cmd,
+            });
+        }
+        with_runner!(&mut self.engine, r => r.set_leg_command(j, cmd.clamp(0.0, 1.0)));
+        Ok(())
+    }
+
+    /// Starts (true) or stops (false) the built-in controller; stopping closes all legs.
+    pub fn set_actuate(&mut self, on: bool) {
+        with_runner!(&mut self.engine, r => r.set_actuate(on));
+    }
+
+    /// Outputs at the current time.
+    pub fn outputs(&self) -> Outputs {
+        with_runner!(&self.engine, r => r.outputs())
+    }
+
+    /// Work counters (rhs evaluations, accepted/rejected steps, events).
+    pub fn counters(&self) -> Counters {
+        with_runner!(&self.engine, r => r.counters())
+    }
+
+    /// The controller (its current open/close angles), for diagnostics.
+    pub fn controller(&self) -> &Controller {
+        with_runner!(&self.engine, r => r.controller())
+    }
 }
