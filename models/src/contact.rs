@@ -34,17 +34,14 @@
 //! Stiffness from resolution: a body carrying the static load `W` (N) must sink no more than the
 //! resolution `δ` (m), so `k = W/δ^n` (for `n = 1`, `k = W/δ`).
 //!
-//! Damping from restitution (linear law): an unclamped linear spring-dashpot contact of effective
-//! mass `m` is a damped oscillator whose half-period ends with the outgoing speed
-//! `e = exp(−ζπ/√(1−ζ²))` times the incoming one, so
-//!
-//! ```text
-//! ζ = −ln e / √(π² + ln² e),     c = 2 ζ √(k m)
-//! ```
-//!
-//! (`e = 1` gives `c = 0`, `e → 0` gives critical damping). The clamp makes the real restitution
-//! slightly higher than `e` for strongly damped contacts, because the body leaves when the force
-//! reaches zero, before the spring is unloaded; the tests measure it.
+//! Damping from restitution (linear law): a linear spring-dashpot contact of effective mass `m`
+//! is a damped oscillator, `c = 2ζ√(k m)`. Unclamped, its half-period ends with
+//! `e = exp(−ζπ/√(1−ζ²))`, i.e. `ζ = −ln e/√(π² + ln² e)`; but because the ground never pulls,
+//! the body leaves when the force `k p + c ṗ` reaches zero, before the spring is unloaded, and
+//! bounces back faster (e = 0.2 by the unclamped formula measures 0.32). So ζ is found from the
+//! clamped contact's own restitution ([`restitution_from_damping_ratio`], closed form, inverted
+//! by bisection): e = 0.2 needs ζ = 0.731 rather than 0.456; e = 1 gives `c = 0`. The tests drop a
+//! mass on the law and measure e.
 //!
 //! Friction is a continuous law of the tangential slip velocity `v_t = t·v_P` (m/s): there is one
 //! equation for rolling and sliding, `F_t = −μ(v_t) F_N` along `t`. Two laws:
@@ -92,15 +89,46 @@ fn check(field: &'static str, value: f64, ok: bool, why: &'static str) -> Result
     }
 }
 
-/// Damping ratio ζ (-) of a linear spring-dashpot contact whose restitution is `e` (0 < e ≤ 1).
-pub fn damping_ratio_from_restitution(e: f64) -> f64 {
-    let l = e.ln();
-    -l / (std::f64::consts::PI * std::f64::consts::PI + l * l).sqrt()
+/// Restitution (-) of a linear spring-dashpot contact with damping ratio `zeta` (0 ≤ ζ < 1)
+/// that releases the body when the force `k p + c ṗ` reaches zero (the ground never pulls).
+///
+/// With `ω = 1`, `ω_d = √(1−ζ²)`, the penetration after touching down at speed `v` is
+/// `p = (v/ω_d) e^(−ζt) sin(ω_d t)`; the force vanishes where `ṗ/p = −1/(2ζ)`, i.e.
+/// `cot(ω_d t*) = (2ζ² − 1)/(2ζω_d)`, before `p` returns to zero, and
+/// `e = −ṗ(t*)/v = −e^(−ζt*) (cos ω_d t* − (ζ/ω_d) sin ω_d t*)`.
+pub fn restitution_from_damping_ratio(zeta: f64) -> f64 {
+    if zeta <= 0.0 {
+        return 1.0;
+    }
+    let wd = (1.0 - zeta * zeta).sqrt();
+    let t_release = 1.0f64.atan2((2.0 * zeta * zeta - 1.0) / (2.0 * zeta * wd)) / wd;
+    let (s, c) = (wd * t_release).sin_cos();
+    -(-zeta * t_release).exp() * (c - zeta / wd * s)
 }
 
-/// Restitution of an (unclamped) linear spring-dashpot with damping ratio `zeta` (0 ≤ ζ < 1).
-pub fn restitution_from_damping_ratio(zeta: f64) -> f64 {
-    (-zeta * std::f64::consts::PI / (1.0 - zeta * zeta).sqrt()).exp()
+/// Largest damping ratio used (-): strongly overdamped contacts are outside the model.
+const ZETA_MAX: f64 = 0.99;
+
+/// Damping ratio ζ (-) that gives restitution `e` (0 < e ≤ 1) for the clamped linear contact
+/// ([`restitution_from_damping_ratio`], inverted by bisection; it decreases monotonically in
+/// ζ). Below the restitution reached at ζ = 0.99 (0.137) the result is 0.99.
+pub fn damping_ratio_from_restitution(e: f64) -> f64 {
+    if e >= 1.0 {
+        return 0.0;
+    }
+    let (mut lo, mut hi) = (0.0, ZETA_MAX);
+    if restitution_from_damping_ratio(hi) >= e {
+        return hi;
+    }
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if restitution_from_damping_ratio(mid) > e {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
 }
 
 /// Smooth cubic step `3s² − 2s³`, 0 below 0 and 1 above 1.
@@ -529,7 +557,7 @@ mod tests {
 
     #[test]
     fn restitution_and_damping_ratio_are_inverse() {
-        for e in [0.05, 0.2, 0.5, 0.9, 1.0] {
+        for e in [0.15, 0.2, 0.5, 0.9, 1.0] {
             let z = damping_ratio_from_restitution(e);
             assert!(
                 (restitution_from_damping_ratio(z) - e).abs() < 1e-12,
@@ -586,6 +614,37 @@ mod tests {
         let s = laws[1];
         assert!((s.coefficient(1e-3) - 0.9572).abs() < 1e-12);
         assert!((s.coefficient(1.0) - 0.7972).abs() < 1e-12);
+    }
+
+    /// Drops a mass on the law at `v_in` (m/s) and returns the outgoing/incoming speed ratio.
+    fn measured_restitution(law: &NormalLaw, mass: f64, v_in: f64) -> f64 {
+        // State (p, ṗ): penetration grows while the mass moves into the ground.
+        let f = |p: f64, pd: f64| -law.force(p, pd) / mass;
+        let (mut p, mut pd) = (0.0, v_in);
+        let h = 1e-3 / law.natural_frequency(mass * 9.81, mass).max(1.0);
+        while p >= 0.0 {
+            let (k1p, k1v) = (pd, f(p, pd));
+            let (k2p, k2v) = (pd + 0.5 * h * k1v, f(p + 0.5 * h * k1p, pd + 0.5 * h * k1v));
+            let (k3p, k3v) = (pd + 0.5 * h * k2v, f(p + 0.5 * h * k2p, pd + 0.5 * h * k2v));
+            let (k4p, k4v) = (pd + h * k3v, f(p + h * k3p, pd + h * k3v));
+            p += h / 6.0 * (k1p + 2.0 * k2p + 2.0 * k3p + k4p);
+            pd += h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+        }
+        -pd / v_in
+    }
+
+    #[test]
+    fn restitution_of_a_drop_matches_the_target() {
+        // The clamp (the ground releases at zero force) is in the damping formula.
+        for e in [1.0, 0.9, 0.5, 0.2] {
+            let law = NormalLaw::from_resolution(300.0, 1e-5, e, 30.0).unwrap();
+            let got = measured_restitution(&law, 30.0, 0.5);
+            println!(
+                "target e {e}: ζ {:.4}, measured {got:.5}",
+                damping_ratio_from_restitution(e)
+            );
+            assert!((got - e).abs() < 1e-3, "e {e}: measured {got}");
+        }
     }
 
     #[test]

@@ -57,9 +57,9 @@
 //! prototype with leg design B on Surface 2, total mass 29.70 kg, weight W = 291.3 N):
 //!
 //! * ground: the static sink under the weight is the resolution δ_c [10 µm], `k_c = W/δ_c`
-//!   (2.91e7 N/m); restitution e [0.2, Chrono's rover-demo value] gives
-//!   `ζ = −ln e/√(π² + ln² e)` = 0.456 and `c_c = 2ζ√(k_c m_tot)` (2.68e4 N s/m); bounce mode
-//!   `√(k_c/m_tot)` = 990 rad/s.
+//!   (2.91e7 N/m); restitution e [0.2, Chrono's rover-demo value] gives ζ = 0.731 for a contact
+//!   that releases at zero force ([`crate::contact::damping_ratio_from_restitution`]) and
+//!   `c_c = 2ζ√(k_c m_tot)` (4.30e4 N s/m); bounce mode `√(k_c/m_tot)` = 990 rad/s.
 //! * hinge, linear: the peak hinge force is the leg's weight plus its centripetal load at the
 //!   design speed Ω_d [4π rad/s, the controller's limiting speed], `F_peak = m_L(g + Ω_d² Rw)`
 //!   (102.5 N); resolution ε [0.1 mm] gives `k` = 1.03e6 N/m; the separation mode's effective
