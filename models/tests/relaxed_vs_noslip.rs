@@ -87,6 +87,21 @@ fn coasting_with_closed_legs_agrees() {
 }
 
 #[test]
+fn both_models_count_energy_from_the_same_reference() {
+    // At rest on the ground with a leg open the energies differ only by the sink of the contact
+    // (W δ ≈ 3 mJ lower) and the elastic energy stored in it (W δ/2).
+    let (g, s) = rover("B", "surface2");
+    let ns = NoSlip::new(g, s);
+    let rx = relaxed("B", "surface2", RelaxedSettings::default());
+    let legs = LegMotion::fixed([0.9, 0.0, 0.0, 0.0]);
+    let e_ns = ns.energy(&ns.initial_state(0.4, 1.0, 0.0, &legs), &legs);
+    let e_rx = rx.energy(&rx.initial_state(0.4, 1.0, 0.0, &legs), &legs);
+    let w_delta = g.total_mass() * s.g * rx.settings.contact_resolution;
+    println!("energy: no-slip {e_ns:.6} J, relaxed {e_rx:.6} J, W·δ = {w_delta:.2e} J");
+    assert!((e_rx - e_ns).abs() < 2.0 * w_delta, "{e_rx} vs {e_ns}");
+}
+
+#[test]
 fn the_chosen_step_is_converged() {
     // Same actuated run with the model's step and half of it: the difference must be far below
     // the agreement with the no-slip model (the step is not what limits the accuracy).
