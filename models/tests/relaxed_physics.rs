@@ -289,3 +289,42 @@ fn step_comes_from_the_stiffest_mode() {
     assert!(g.slip_velocity.abs() < 1e-12);
     let _ = Vec2::zeros();
 }
+
+#[test]
+fn the_mirror_image_rover_rolls_the_other_way() {
+    // Legs built the other way round (σ = +1, hinges mirrored in the chassis y axis) under the
+    // same leg commands: the motion is the mirror image, θ → −θ, x → −x. A wrong sign of the
+    // hinge torque or of a hinge arm breaks it.
+    use trrex_models::cylinder::geometry::{Geometry, Hand};
+    use trrex_models::params::Rover;
+    let (g, s) = rover("B", "surface2");
+    let ns = NoSlip::new(g, s);
+    let moves = record_moves(
+        &ns,
+        (-100f64).to_radians(),
+        80f64.to_radians(),
+        1.2,
+        0.4,
+        3.0,
+        3.0,
+    );
+    let left = Geometry::new(&Rover::builtin("B").unwrap(), Hand::Left);
+    let run = |geom| {
+        let m = Relaxed::new(geom, s, RelaxedSettings::default()).unwrap();
+        let legs = |t| moves.at(t);
+        let mut st = m.stepper(0.0, m.initial_state(0.0, 0.0, 0.0, &legs(0.0)));
+        let mut sys = Driven { model: &m, legs };
+        advance(&mut st, &mut sys, 3.0);
+        let y = state(&st);
+        (y[2], y[0], m.leg_motion(&y).0)
+    };
+    let (th_r, x_r, gam_r) = run(g);
+    let (th_l, x_l, gam_l) = run(left);
+    println!("mirror: theta {th_r:.6} / {th_l:.6}, x {x_r:.6} / {x_l:.6}");
+    assert!(th_r.abs() > 0.5);
+    assert!((th_r + th_l).abs() < 1e-6 * th_r.abs(), "{th_r} vs {th_l}");
+    assert!((x_r + x_l).abs() < 1e-6 * x_r.abs(), "{x_r} vs {x_l}");
+    for j in 0..4 {
+        assert!((gam_r[j] - gam_l[j]).abs() < 1e-6, "leg {j}");
+    }
+}
