@@ -188,6 +188,54 @@ pub enum RelaxedError {
     /// The derived hinge is invalid.
     #[error(transparent)]
     Joint(#[from] JointError),
+    /// A rover or surface quantity the model needs is out of range.
+    #[error("{field} = {value} is invalid for the relaxed model: {why}")]
+    Model {
+        /// Field name (`rover.IzB`, `surface.g`, …).
+        field: &'static str,
+        /// Its value.
+        value: f64,
+        /// What it should be.
+        why: &'static str,
+    },
+}
+
+/// Checks the rover and surface quantities the relaxed model divides by or sizes from.
+fn check_model(geom: &Geometry, surface: &Surface) -> Result<(), RelaxedError> {
+    let positive = [
+        ("rover.Rw", geom.rw),
+        ("rover.M", geom.m),
+        ("rover.mL", geom.ml),
+        ("rover.IzB", geom.izb),
+        ("rover.IzC", geom.izc),
+        ("surface.g", surface.g),
+    ];
+    for (field, value) in positive {
+        if !(value.is_finite() && value > 0.0) {
+            return Err(RelaxedError::Model {
+                field,
+                value,
+                why: "must be finite and > 0",
+            });
+        }
+    }
+    let finite = [
+        ("rover.h1", geom.hinge[0].x),
+        ("rover.h2", geom.hinge[0].y),
+        ("rover.lx", geom.arm[0].x),
+        ("rover.ly", geom.arm[0].y),
+        ("surface.beta", surface.beta),
+    ];
+    for (field, value) in finite {
+        if !value.is_finite() {
+            return Err(RelaxedError::Model {
+                field,
+                value,
+                why: "must be finite",
+            });
+        }
+    }
+    Ok(())
 }
 
 impl RelaxedSettings {
@@ -320,6 +368,7 @@ impl Relaxed {
         settings: RelaxedSettings,
     ) -> Result<Self, RelaxedError> {
         settings.validate()?;
+        check_model(&geom, &surface)?;
         let m_tot = geom.total_mass();
         let weight = m_tot * surface.g;
         let normal = NormalLaw::from_resolution(
@@ -363,7 +412,7 @@ impl Relaxed {
             plane: Plane::ground_y_down(),
             gravity: Vec2::from(surface.gravity()),
         };
-        model.modes = modes(&model, weight);
+        model.modes = modes(&model, weight)?;
         Ok(model)
     }
 
@@ -616,6 +665,9 @@ fn spectrum(model: &Relaxed, y: &State, legs: &LegMotion) -> Vec<(f64, f64)> {
             jac[(row, col)] *= scale(row) / scale(col);
         }
     }
+    if !jac.iter().all(|v| v.is_finite()) {
+        return Vec::new();
+    }
     jac.complex_eigenvalues()
         .iter()
         .map(|l| (l.re, l.im))
@@ -623,7 +675,7 @@ fn spectrum(model: &Relaxed, y: &State, legs: &LegMotion) -> Vec<(f64, f64)> {
 }
 
 /// The stiff modes and the RK4 step they allow (module docs).
-fn modes(model: &Relaxed, weight: f64) -> Modes {
+fn modes(model: &Relaxed, weight: f64) -> Result<Modes, RelaxedError> {
     let (geom, settings) = (&model.geom, &model.settings);
     let m_tot = geom.total_mass();
     let (m_sep, i_rel) = hinge_mode_inertia(geom);
@@ -663,7 +715,14 @@ fn modes(model: &Relaxed, weight: f64) -> Modes {
         step = step.min(limit);
     }
     m.step = step.min(REAL_MODE_STEP / friction_rate);
-    m
+    if modes.is_empty() || !(m.step.is_finite() && m.step > 0.0) {
+        return Err(RelaxedError::Model {
+            field: "step",
+            value: m.step,
+            why: "the linearised model is not finite (check the rover and surface parameters)",
+        });
+    }
+    Ok(m)
 }
 
 impl RoverModel<STATES> for Relaxed {
