@@ -255,6 +255,10 @@ fn bad_settings_are_rejected_by_name() {
         ),
         "{err}"
     );
+    let mut g_bad = g;
+    g_bad.izc = f64::NAN;
+    let err = Relaxed::new(g_bad, s, RelaxedSettings::default()).unwrap_err();
+    assert!(err.to_string().contains("rover.IzC"), "{err}");
     let bad = RelaxedSettings {
         contact_resolution: f64::NAN,
         ..RelaxedSettings::default()
