@@ -1,0 +1,362 @@
+//! trrex_cylinder through its exported C functions, called from Rust as an importer would
+//! (the packaged .so is tested by `cargo xtask conformance`): parameters and precedence,
+//! bad values, rolling, FMU state and reset bit-identical, threads, equality with driving
+//! `Simulation` directly.
+
+use std::ffi::{c_char, CStr, CString};
+use std::ptr::null_mut;
+use std::sync::Mutex;
+use trrex_cylinder::variables::vr;
+use trrex_cylinder::*;
+use trrex_fmi2::types::*;
+
+type Log = Mutex<Vec<(Fmi2Status, String)>>;
+
+/// Stands in for the importer's variadic logger (see fmu/fmi2/tests/c_api.rs for why a
+/// six-parameter function receives the FMU's `"%s", message` call correctly on Linux).
+unsafe extern "C" fn capture_logger(
+    env: fmi2ComponentEnvironment,
+    _name: fmi2String,
+    status: Fmi2Status,
+    _category: fmi2String,
+    _format: fmi2String,
+    arg: *const c_char,
+) {
+    let log = &*(env as *const Log);
+    let msg = CStr::from_ptr(arg).to_string_lossy().into_owned();
+    log.lock().unwrap().push((status, msg));
+}
+
+fn last_error(log: &Log) -> String {
+    log.lock()
+        .unwrap()
+        .iter()
+        .rev()
+        .find(|(s, _)| *s == Fmi2Status::ERROR)
+        .map(|(_, m)| m.clone())
+        .unwrap_or_default()
+}
+
+fn resources_uri() -> CString {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../models/params")
+        .canonicalize()
+        .unwrap();
+    CString::new(format!("file://{}", dir.display())).unwrap()
+}
+
+fn instantiate(log: &Log) -> fmi2Component {
+    type Plain = unsafe extern "C" fn(
+        fmi2ComponentEnvironment,
+        fmi2String,
+        Fmi2Status,
+        fmi2String,
+        fmi2String,
+        *const c_char,
+    );
+    let cb = fmi2CallbackFunctions {
+        // SAFETY: see `capture_logger`.
+        logger: Some(unsafe { std::mem::transmute::<Plain, fmi2CallbackLogger>(capture_logger) }),
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: log as *const Log as *mut _,
+    };
+    let guid = CString::new(guid()).unwrap();
+    let c = unsafe {
+        fmi2Instantiate(
+            c"cyl".as_ptr(),
+            Fmi2Type::CO_SIMULATION,
+            guid.as_ptr(),
+            resources_uri().as_ptr(),
+            &cb,
+            FMI2_FALSE,
+            FMI2_FALSE,
+        )
+    };
+    assert!(!c.is_null(), "{:?}", log.lock().unwrap());
+    c
+}
+
+fn real(c: fmi2Component, r: u32) -> f64 {
+    let mut v = f64::NAN;
+    assert_eq!(unsafe { fmi2GetReal(c, &r, 1, &mut v) }, Fmi2Status::OK);
+    v
+}
+
+fn set_real(c: fmi2Component, r: u32, v: f64) -> Fmi2Status {
+    unsafe { fmi2SetReal(c, &r, 1, &v) }
+}
+
+fn set_int(c: fmi2Component, r: u32, v: i32) -> Fmi2Status {
+    unsafe { fmi2SetInteger(c, &r, 1, &v) }
+}
+
+fn boolean(c: fmi2Component, r: u32) -> bool {
+    let mut v = FMI2_FALSE;
+    assert_eq!(unsafe { fmi2GetBoolean(c, &r, 1, &mut v) }, Fmi2Status::OK);
+    v != FMI2_FALSE
+}
+
+fn init(c: fmi2Component, stop: f64) {
+    unsafe {
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, stop), Fmi2Status::OK);
+        assert_eq!(fmi2EnterInitializationMode(c), Fmi2Status::OK);
+        assert_eq!(fmi2ExitInitializationMode(c), Fmi2Status::OK);
+    }
+}
+
+/// Steps `n` × `h` from `t0` with the controller actuating; returns (θ, ω, γ1) bit patterns.
+fn roll(c: fmi2Component, t0: f64, n: usize, h: f64) -> Vec<[u64; 3]> {
+    assert_eq!(
+        unsafe { fmi2SetBoolean(c, &vr::ACTUATE, 1, &FMI2_TRUE) },
+        Fmi2Status::OK
+    );
+    let mut t = t0;
+    (0..n)
+        .map(|_| {
+            assert_eq!(unsafe { fmi2DoStep(c, t, h, 0) }, Fmi2Status::OK);
+            t += h;
+            [
+                real(c, vr::THETA).to_bits(),
+                real(c, vr::OMEGA).to_bits(),
+                real(c, vr::LEG_GAMMA).to_bits(),
+            ]
+        })
+        .collect()
+}
+
+#[test]
+fn model_description_matches_the_table() {
+    let xml = model_description_xml();
+    assert!(xml.contains(&format!("guid=\"{}\"", guid())));
+    assert!(xml.contains("modelIdentifier=\"trrex_cylinder\""));
+    assert!(xml.contains("canGetAndSetFMUstate=\"true\""));
+    assert!(xml.contains("<DisplayUnit name=\"deg\" factor=\"57.29577951308232\"/>"));
+    let outputs = variables::table()
+        .iter()
+        .filter(|v| v.causality == trrex_fmi2::Causality::Output)
+        .count();
+    let section = xml
+        .split("<Outputs>")
+        .nth(1)
+        .unwrap()
+        .split("</Outputs>")
+        .next()
+        .unwrap();
+    assert_eq!(section.matches("<Unknown").count(), outputs);
+}
+
+#[test]
+fn parameter_set_and_explicit_values_follow_the_documented_precedence() {
+    let log = Log::default();
+    let c = instantiate(&log);
+    unsafe {
+        assert_eq!(set_real(c, vr::ML, 1.5), Fmi2Status::OK);
+        let set = CString::new("prototype_b.toml,surface2.toml").unwrap();
+        assert_eq!(
+            fmi2SetString(c, &vr::PARAMETER_SET, 1, &set.as_ptr()),
+            Fmi2Status::OK
+        );
+        let missing = CString::new("no_such.toml").unwrap();
+        assert_eq!(
+            fmi2SetString(c, &vr::PARAMETER_SET, 1, &missing.as_ptr()),
+            Fmi2Status::ERROR
+        );
+        assert!(last_error(&log).contains("no_such.toml"));
+        assert_eq!(fmi2EnterInitializationMode(c), Fmi2Status::OK);
+        assert_eq!(real(c, vr::LX), 0.2419, "leg B from the file");
+        assert_eq!(real(c, vr::CRR), 0.0175, "surface 2 from the file");
+        assert_eq!(real(c, vr::ML), 1.5, "explicit value wins");
+        let mut s: fmi2String = std::ptr::null();
+        assert_eq!(
+            fmi2GetString(c, &vr::PARAMETER_SET, 1, &mut s),
+            Fmi2Status::OK
+        );
+        assert_eq!(
+            CStr::from_ptr(s).to_str().unwrap(),
+            "prototype_b.toml,surface2.toml"
+        );
+        assert_eq!(fmi2ExitInitializationMode(c), Fmi2Status::OK);
+        fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn bad_values_are_refused_with_the_variable_named() {
+    let log = Log::default();
+    let c = instantiate(&log);
+    unsafe {
+        assert_eq!(set_real(c, vr::LEG_CMD, f64::NAN), Fmi2Status::ERROR);
+        assert!(last_error(&log).contains("`leg[1].cmd` = NaN"));
+        assert_eq!(set_real(c, vr::LEG_CMD + 2, 1.5), Fmi2Status::ERROR);
+        assert!(last_error(&log).contains("leg[3].cmd"));
+        assert_eq!(set_real(c, vr::M, -1.0), Fmi2Status::ERROR);
+        assert!(last_error(&log).contains("`M`"));
+        assert_eq!(set_real(c, vr::THETA, 0.0), Fmi2Status::ERROR);
+        assert_eq!(set_int(c, vr::CONTROLLER, 3), Fmi2Status::ERROR);
+        assert_eq!(set_int(c, vr::DIRECTION, 0), Fmi2Status::ERROR);
+        assert_eq!(set_real(c, 12345, 0.0), Fmi2Status::ERROR);
+        // Hinge outside the rolling radius: refused at initialization, naming the field.
+        assert_eq!(set_real(c, vr::H1, 0.5), Fmi2Status::OK);
+        assert_eq!(fmi2EnterInitializationMode(c), Fmi2Status::OK);
+        assert_eq!(fmi2ExitInitializationMode(c), Fmi2Status::ERROR);
+        assert!(last_error(&log).contains("h1"), "{}", last_error(&log));
+        // Corrected in Initialization Mode, it initializes.
+        assert_eq!(set_real(c, vr::H1, 0.3364), Fmi2Status::OK);
+        assert_eq!(fmi2ExitInitializationMode(c), Fmi2Status::OK);
+        assert_eq!(
+            set_real(c, vr::RW, 0.4),
+            Fmi2Status::ERROR,
+            "fixed after init"
+        );
+        assert_eq!(set_real(c, vr::LEG_CMD, 0.5), Fmi2Status::OK);
+        fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn actuated_rolling_moves_the_rover_without_slip() {
+    let log = Log::default();
+    let c = instantiate(&log);
+    init(c, 10.0);
+    let n = 300;
+    roll(c, 0.0, n, 0.01);
+    let theta = real(c, vr::THETA);
+    let x = real(c, vr::X);
+    assert!(
+        theta > 0.05,
+        "the controller should start rolling the rover: θ = {theta}"
+    );
+    assert!(
+        (x - 0.3937 * theta).abs() < 1e-9,
+        "no slip: x = Rw θ ({x} vs {theta})"
+    );
+    assert!(!boolean(c, vr::SLIPPING));
+    assert!(real(c, vr::F_N) > 0.0);
+    let mut evals = 0;
+    unsafe {
+        assert_eq!(
+            fmi2GetInteger(c, &vr::RHS_EVALUATIONS, 1, &mut evals),
+            Fmi2Status::OK
+        );
+        fmi2FreeInstance(c);
+    }
+    assert!(evals > 0);
+}
+
+#[test]
+fn fmu_state_and_serialization_continue_bit_for_bit() {
+    let log = Log::default();
+    let c = instantiate(&log);
+    init(c, 10.0);
+    roll(c, 0.0, 100, 0.01);
+    unsafe {
+        let mut state: fmi2FMUstate = null_mut();
+        assert_eq!(fmi2GetFMUstate(c, &mut state), Fmi2Status::OK);
+        let first = roll(c, 1.0, 100, 0.01);
+        assert_eq!(fmi2SetFMUstate(c, state), Fmi2Status::OK);
+        let again = roll(c, 1.0, 100, 0.01);
+        assert_eq!(first, again);
+
+        let mut size = 0;
+        assert_eq!(
+            fmi2SerializedFMUstateSize(c, state, &mut size),
+            Fmi2Status::OK
+        );
+        let mut bytes = vec![0 as fmi2Byte; size];
+        assert_eq!(
+            fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr(), size),
+            Fmi2Status::OK
+        );
+        let fresh = instantiate(&log);
+        let mut restored: fmi2FMUstate = null_mut();
+        assert_eq!(
+            fmi2DeSerializeFMUstate(fresh, bytes.as_ptr(), size, &mut restored),
+            Fmi2Status::OK
+        );
+        assert_eq!(fmi2SetFMUstate(fresh, restored), Fmi2Status::OK);
+        assert_eq!(roll(fresh, 1.0, 100, 0.01), first);
+        fmi2FreeFMUstate(c, &mut state);
+        fmi2FreeFMUstate(fresh, &mut restored);
+        fmi2FreeInstance(fresh);
+        fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn reset_gives_a_bit_identical_second_run() {
+    let log = Log::default();
+    let c = instantiate(&log);
+    init(c, 10.0);
+    let first = roll(c, 0.0, 150, 0.01);
+    unsafe { assert_eq!(fmi2Reset(c), Fmi2Status::OK) };
+    init(c, 10.0);
+    assert_eq!(roll(c, 0.0, 150, 0.01), first);
+    unsafe { fmi2FreeInstance(c) };
+}
+
+#[test]
+fn two_instances_on_two_threads_agree() {
+    let runs: Vec<_> = std::thread::scope(|s| {
+        let hs: Vec<_> = (0..2)
+            .map(|_| {
+                s.spawn(|| {
+                    let log = Log::default();
+                    let c = instantiate(&log);
+                    init(c, 10.0);
+                    let r = roll(c, 0.0, 150, 0.01);
+                    unsafe { fmi2FreeInstance(c) };
+                    r
+                })
+            })
+            .collect();
+        hs.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    assert_eq!(runs[0], runs[1]);
+}
+
+#[test]
+fn the_fmu_adds_nothing_to_the_physics() {
+    let log = Log::default();
+    let c = instantiate(&log);
+    init(c, 10.0);
+    let via_fmu = roll(c, 0.0, 120, 0.01);
+    unsafe { fmi2FreeInstance(c) };
+
+    let p = params::Params::defaults();
+    let mut sim = physics::build(&p, [0.0; 4], true).unwrap();
+    let mut t = 0.0;
+    let direct: Vec<[u64; 3]> = (0..120)
+        .map(|_| {
+            t += 0.01;
+            sim.advance_to(t).unwrap();
+            let o = sim.outputs();
+            [o.theta.to_bits(), o.omega.to_bits(), o.gamma[0].to_bits()]
+        })
+        .collect();
+    assert_eq!(via_fmu, direct);
+}
+
+#[test]
+fn leg_commands_drive_the_legs_in_input_mode() {
+    let log = Log::default();
+    let c = instantiate(&log);
+    assert_eq!(set_int(c, vr::CONTROLLER, 0), Fmi2Status::OK);
+    init(c, 10.0);
+    assert_eq!(set_real(c, vr::LEG_CMD + 1, 1.0), Fmi2Status::OK);
+    let mut t = 0.0;
+    for _ in 0..100 {
+        assert_eq!(unsafe { fmi2DoStep(c, t, 0.01, 1) }, Fmi2Status::OK);
+        t += 0.01;
+    }
+    let gamma2 = real(c, vr::LEG_GAMMA + 1);
+    let opening = real(c, vr::OPENING_ANGLE);
+    assert!(
+        (gamma2 - opening).abs() < 1e-6,
+        "leg 2 fully open after 1 s: {gamma2} vs {opening}"
+    );
+    // The piston linkage's inverse (acos) leaves a closed leg at ~1e-16 rad.
+    assert!(real(c, vr::LEG_GAMMA).abs() < 1e-12, "leg 1 stays closed");
+    unsafe { fmi2FreeInstance(c) };
+}
