@@ -648,6 +648,31 @@ mod tests {
     }
 
     #[test]
+    fn power_law_with_damping_ramp_starts_at_zero_and_stores_its_work() {
+        // The lunar-rover thesis contact: k = 500 N/mm, n = 1.2, damping 5 N s/mm reached at
+        // 0.1 mm penetration (SI: k in N/m^1.2).
+        let law = NormalLaw {
+            stiffness: 500e3 * 1e-3f64.powf(-0.2),
+            exponent: 1.2,
+            damping: 5e3,
+            damping_depth: 1e-4,
+        };
+        law.validate().unwrap();
+        // No force jump at first touch even when arriving fast; full damping past the ramp.
+        assert!(law.force(1e-9, 1.0) < 1e-3);
+        let p: f64 = 2e-3;
+        let spring = law.stiffness * p.powf(1.2);
+        assert!((law.force(p, 0.1) - (spring + 5e3 * 0.1)).abs() < 1e-9 * spring);
+        // 500 N/mm at 1 mm: the spring gives 500 N there.
+        assert!((law.force(1e-3, 0.0) - 500.0).abs() < 1e-9);
+        // dU/dp equals the elastic force.
+        let dp = 1e-9;
+        let du = (law.potential(p + dp) - law.potential(p - dp)) / (2.0 * dp);
+        assert!((du / spring - 1.0).abs() < 1e-6);
+        assert!((law.static_penetration(spring) / p - 1.0).abs() < 1e-12);
+    }
+
+    #[test]
     fn load_limited_friction_caps_its_slope() {
         let law = FrictionLaw::LoadLimitedCoulomb {
             mu: 0.5,
