@@ -57,3 +57,48 @@ fn case_1_through_the_driver_matches_the_no_slip_formulation() {
     assert_eq!(out_ns.interference, out_rx.interference);
     assert_eq!(out_ns.stalled, out_rx.stalled);
 }
+
+#[test]
+fn all_prototype_cases_run_stably_and_track_the_no_slip_formulation() {
+    use trrex_models::cylinder::ControllerMode::{DynamicRanges, StaticRanges};
+    // The five validation cases with the prototype controller as configured: every run must be
+    // stable (no integration failure) and end near the no-slip chassis angle, with the same
+    // ground-interference verdict. (The stall flag is not compared: see the report on the
+    // reversal monitor firing on rest-state noise.)
+    let cases = [
+        ("A", "surface1", StaticRanges, 25.0),
+        ("A", "surface2", StaticRanges, 25.0),
+        ("B", "surface2", StaticRanges, 25.0),
+        ("B", "surface1", StaticRanges, 25.0),
+        ("B", "surface1", DynamicRanges, 25.0),
+        ("C", "surface2", StaticRanges, 15.0),
+    ];
+    for (leg, surface, mode, off) in cases {
+        let end = |formulation| {
+            let mut cfg = CylinderConfig::prototype(leg, surface).unwrap();
+            cfg.formulation = formulation;
+            cfg.controller_mode = mode;
+            let mut sim = Simulation::new(cfg).unwrap();
+            sim.advance_to(5.0).unwrap();
+            sim.set_actuate(true);
+            sim.advance_to(off).unwrap();
+            sim.set_actuate(false);
+            sim.advance_to(off + 2.0).unwrap();
+            sim.outputs()
+        };
+        let (ns, rx) = (end(Formulation::NoSlip), end(Formulation::Relaxed));
+        println!(
+            "{leg}/{surface} {mode:?}: theta {:.4} vs {:.4} rad, interference {} vs {}",
+            ns.theta, rx.theta, ns.interference, rx.interference
+        );
+        assert!(rx.theta.is_finite() && rx.f_n > 0.0);
+        let tol = 1e-3 + 2e-4 * ns.theta.abs();
+        assert!(
+            (ns.theta - rx.theta).abs() < tol,
+            "{leg}/{surface}: {} vs {}",
+            ns.theta,
+            rx.theta
+        );
+        assert_eq!(ns.interference, rx.interference, "{leg}/{surface} {mode:?}");
+    }
+}
