@@ -26,6 +26,7 @@
 //! A case closure does one complete run and returns [`Extra`] counters (work done, e.g. rhs
 //! evaluations) that are printed next to the times.
 
+mod fmu;
 mod master;
 mod models;
 
@@ -65,6 +66,10 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         std::fs::write(path, report.csv())
             .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
     }
+    let failed = report.failures();
+    if !failed.is_empty() {
+        anyhow::bail!("benchmarks failed: {}", failed.join(", "));
+    }
     let missed = report.missed_targets();
     if args.check && !missed.is_empty() {
         anyhow::bail!("targets missed: {}", missed.join(", "));
@@ -77,6 +82,7 @@ pub fn registry() -> Registry {
     let mut reg = Registry::default();
     models::register(&mut reg);
     master::register(&mut reg);
+    fmu::register(&mut reg);
     reg
 }
 
@@ -210,7 +216,15 @@ impl Registry {
                     .retain(|c| group.title.contains(f.as_str()) || c.name.contains(f.as_str()));
             }
             eprintln!("bench: {} ({} rounds)", group.title, args.runs);
-            report.rows.extend(measure(group, args.runs)?);
+            match measure(group, args.runs) {
+                Ok(rows) => report.rows.extend(rows),
+                Err(e) => {
+                    let name = group.baseline.name.clone();
+                    report
+                        .rows
+                        .push(Row::failed(&group.title, &name, format!("{e:#}")));
+                }
+            }
         }
         Ok(report)
     }
@@ -246,26 +260,38 @@ fn warm_up(case: &mut Case) -> anyhow::Result<Samples> {
     })
 }
 
-/// Interleaved rounds of the baseline and every case of a group.
+/// Interleaved rounds of the baseline and every case of a group. A failing case becomes a failed
+/// row and leaves the others running; a failing baseline fails the group.
 fn measure(group: &mut Group, runs: usize) -> anyhow::Result<Vec<Row>> {
     let mut base = warm_up(&mut group.baseline)?;
-    let mut cases = group
+    let mut cases: Vec<(&mut Case, anyhow::Result<Samples>)> = group
         .cases
         .iter_mut()
-        .map(|c| warm_up(c).map(|s| (c, s)))
-        .collect::<anyhow::Result<Vec<_>>>()?;
+        .map(|c| {
+            let s = warm_up(c);
+            (c, s)
+        })
+        .collect();
     for _ in 0..runs {
         let (t, _) = sample(&mut group.baseline, base.iters)?;
         base.times.push(t);
-        for (case, s) in cases.iter_mut() {
-            let (t, extra) = sample(case, s.iters)?;
-            s.times.push(t);
-            s.extra = extra;
+        for (case, result) in cases.iter_mut() {
+            let Ok(s) = result else { continue };
+            match sample(case, s.iters) {
+                Ok((t, extra)) => {
+                    s.times.push(t);
+                    s.extra = extra;
+                }
+                Err(e) => *result = Err(e),
+            }
         }
     }
     let mut rows = vec![row(&group.title, &group.baseline, &base, &base, true)];
-    for (case, s) in &cases {
-        rows.push(row(&group.title, case, s, &base, false));
+    for (case, result) in &cases {
+        rows.push(match result {
+            Ok(s) => row(&group.title, case, s, &base, false),
+            Err(e) => Row::failed(&group.title, &case.name, format!("{e:#}")),
+        });
     }
     Ok(rows)
 }
@@ -286,6 +312,7 @@ fn row(group: &str, case: &Case, s: &Samples, base: &Samples, is_baseline: bool)
         iters: s.iters,
         extra: s.extra.clone(),
         target: case.target,
+        failure: None,
     }
 }
 
@@ -301,7 +328,7 @@ pub struct Stats {
 }
 
 impl Stats {
-    /// Statistics of a non-empty sample (quartiles by linear interpolation).
+    /// Statistics of a sample (quartiles by linear interpolation; NaN when empty).
     pub fn of(values: &[f64]) -> Self {
         let mut v = values.to_vec();
         v.sort_by(f64::total_cmp);
@@ -344,9 +371,27 @@ pub struct Row {
     pub extra: Extra,
     /// Target wall time, if any.
     pub target: Option<Duration>,
+    /// Why the case could not be measured.
+    pub failure: Option<String>,
 }
 
 impl Row {
+    /// A row for a case (or a whole group) that failed with `why`.
+    fn failed(group: &str, name: &str, why: String) -> Self {
+        let nan = Stats::of(&[]);
+        Self {
+            group: group.to_string(),
+            name: name.to_string(),
+            is_baseline: false,
+            median: nan,
+            ratio: nan,
+            iters: 0,
+            extra: Extra::new(),
+            target: None,
+            failure: Some(why),
+        }
+    }
+
     /// The case has a target and its median exceeds it.
     pub fn missed_target(&self) -> bool {
         self.target
@@ -362,6 +407,15 @@ pub struct Report {
 }
 
 impl Report {
+    /// Names of the cases that failed.
+    pub fn failures(&self) -> Vec<String> {
+        self.rows
+            .iter()
+            .filter(|r| r.failure.is_some())
+            .map(|r| r.name.clone())
+            .collect()
+    }
+
     /// Names of the cases that missed their target.
     pub fn missed_targets(&self) -> Vec<String> {
         self.rows
@@ -375,7 +429,7 @@ impl Report {
     pub fn csv(&self) -> String {
         let mut out =
             String::from(
-            "group,case,baseline,median_s,q1_s,q3_s,ratio,ratio_q1,ratio_q3,runs_per_sample,target_s,counters\n",
+            "group,case,baseline,median_s,q1_s,q3_s,ratio,ratio_q1,ratio_q3,runs_per_sample,target_s,counters,failure\n",
         );
         for r in &self.rows {
             let counters: Vec<String> = r
@@ -386,7 +440,7 @@ impl Report {
                 .collect();
             let _ = writeln!(
                 out,
-                "\"{}\",\"{}\",{},{:e},{:e},{:e},{},{},{},{},{},\"{}\"",
+                "\"{}\",\"{}\",{},{:e},{:e},{:e},{},{},{},{},{},\"{}\",\"{}\"",
                 r.group,
                 r.name,
                 r.is_baseline,
@@ -399,7 +453,8 @@ impl Report {
                 r.iters,
                 r.target
                     .map_or(String::new(), |t| format!("{:e}", t.as_secs_f64())),
-                counters.join(" ")
+                counters.join(" "),
+                r.failure.as_deref().unwrap_or("").replace('"', "'")
             );
         }
         out
@@ -449,6 +504,16 @@ impl std::fmt::Display for Report {
                     String::new(),
                     String::new(),
                 ]);
+            }
+            if let Some(why) = &r.failure {
+                lines.push([
+                    format!("  {}", r.name),
+                    "FAILED".into(),
+                    String::new(),
+                    String::new(),
+                    why.replace('\n', " "),
+                ]);
+                continue;
             }
             let ratio = if r.is_baseline {
                 "1 (baseline)".to_string()

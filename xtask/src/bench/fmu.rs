@@ -1,0 +1,178 @@
+//! Benchmark of the FMI export's own cost: `trrex_cylinder` driven through its `fmi2*`
+//! functions at a 1 ms communication step, against the physics alone
+//! (`Simulation::advance_to` + `outputs()` at the same points, same inputs).
+//!
+//! Run: paper case 1 (leg A, Surface 1, defaults of the FMU), at rest until 5 s, the built-in
+//! controller actuating from 5 s to 25 s, 30 s simulated = 30 000 communication steps. At each
+//! step the FMU case does what a master does: set the input `actuate`, `fmi2DoStep`, read 10
+//! Real and 3 Boolean outputs. The functions are the crate's exports called in-process (the same
+//! code the packaged `.so` runs, without the dynamic-call indirection of an importer).
+//!
+//! Cases:
+//! - baseline — physics alone.
+//! - FMU — the same run through the C API; the ratio minus 1 is the export's overhead.
+//! - FMI get/set only — the per-step get/set calls without `fmi2DoStep`, to separate the
+//!   variable access cost from the step's checks and bookkeeping.
+
+use super::{Case, Extra, Group, Registry};
+use std::ffi::CString;
+use std::ptr::null;
+use trrex_cylinder::variables::vr;
+use trrex_cylinder::*;
+use trrex_fmi2::types::*;
+
+/// Communication step (s).
+const H: f64 = 1e-3;
+/// Steps in 30 s.
+const STEPS: usize = 30_000;
+/// Actuation window (s).
+const ACTUATION: (f64, f64) = (5.0, 25.0);
+
+const REALS: [u32; 10] = [
+    vr::THETA,
+    vr::OMEGA,
+    vr::X,
+    vr::LEG_GAMMA,
+    vr::LEG_GAMMA + 1,
+    vr::LEG_GAMMA + 2,
+    vr::LEG_GAMMA + 3,
+    vr::F_N,
+    vr::F_FR,
+    vr::SLIP_RATIO,
+];
+const BOOLS: [u32; 3] = [vr::SLIPPING, vr::INTERFERENCE, vr::STALLED];
+
+/// Adds the FMU benchmark group.
+pub fn register(reg: &mut Registry) {
+    reg.add(
+        Group::new(
+            "fmu overhead (cylinder case 1, 1 ms communication steps, 30 s)",
+            Case::new(
+                "physics alone: Simulation::advance_to + outputs",
+                physics_alone,
+            ),
+        )
+        .case(Case::new(
+            "FMU: fmi2SetBoolean + fmi2DoStep + fmi2GetReal/Boolean",
+            via_fmu,
+        ))
+        .case(Case::new("FMI get/set only (no fmi2DoStep)", get_set_only)),
+    );
+}
+
+fn actuating(t: f64) -> bool {
+    t >= ACTUATION.0 - 1e-9 && t < ACTUATION.1 - 1e-9
+}
+
+fn physics_alone() -> anyhow::Result<Extra> {
+    let p = params::Params::defaults();
+    let mut sim = physics::build(&p, [0.0; 4], false).map_err(anyhow::Error::msg)?;
+    let mut sum = 0.0;
+    let mut on = false;
+    for k in 0..STEPS {
+        let t = k as f64 * H;
+        if actuating(t) != on {
+            on = !on;
+            sim.set_actuate(on);
+        }
+        sim.advance_to(t + H)?;
+        let o = std::hint::black_box(sim.outputs());
+        sum += o.theta + o.f_n;
+    }
+    Ok(Extra::new()
+        .with("steps", STEPS as f64)
+        .with("rhs", sim.counters().rhs_evals as f64)
+        .with("theta_end", sim.outputs().theta + 0.0 * sum))
+}
+
+/// An initialized instance (no logger: the benchmark measures the quiet path).
+fn instance() -> anyhow::Result<fmi2Component> {
+    let guid = CString::new(guid())?;
+    let cb = fmi2CallbackFunctions {
+        logger: None,
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: std::ptr::null_mut(),
+    };
+    // SAFETY: valid strings and callbacks; the FMU copies what it keeps.
+    let c = unsafe {
+        fmi2Instantiate(
+            c"bench".as_ptr(),
+            Fmi2Type::CO_SIMULATION,
+            guid.as_ptr(),
+            null(),
+            &cb,
+            FMI2_FALSE,
+            FMI2_FALSE,
+        )
+    };
+    anyhow::ensure!(!c.is_null(), "fmi2Instantiate failed");
+    // SAFETY: `c` is a live instance.
+    unsafe {
+        let ok = fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, STEPS as f64 * H) == Fmi2Status::OK
+            && fmi2EnterInitializationMode(c) == Fmi2Status::OK
+            && fmi2ExitInitializationMode(c) == Fmi2Status::OK;
+        if !ok {
+            fmi2FreeInstance(c);
+            anyhow::bail!("initialization failed");
+        }
+    }
+    Ok(c)
+}
+
+/// Sets `actuate`, optionally steps, reads the outputs; one communication point.
+///
+/// # Safety
+/// `c` is a live, initialized instance.
+unsafe fn communication_point(
+    c: fmi2Component,
+    t: f64,
+    step: bool,
+    reals: &mut [f64; 10],
+    bools: &mut [fmi2Boolean; 3],
+) -> anyhow::Result<()> {
+    let act = if actuating(t) { FMI2_TRUE } else { FMI2_FALSE };
+    let ok = fmi2SetBoolean(c, &vr::ACTUATE, 1, &act) == Fmi2Status::OK
+        && (!step || fmi2DoStep(c, t, H, FMI2_TRUE) == Fmi2Status::OK)
+        && fmi2GetReal(c, REALS.as_ptr(), REALS.len(), reals.as_mut_ptr()) == Fmi2Status::OK
+        && fmi2GetBoolean(c, BOOLS.as_ptr(), BOOLS.len(), bools.as_mut_ptr()) == Fmi2Status::OK;
+    anyhow::ensure!(ok, "an FMI call failed at t = {t} s");
+    Ok(())
+}
+
+fn via_fmu() -> anyhow::Result<Extra> {
+    run_fmu(true)
+}
+
+fn get_set_only() -> anyhow::Result<Extra> {
+    run_fmu(false)
+}
+
+fn run_fmu(step: bool) -> anyhow::Result<Extra> {
+    let c = instance()?;
+    let mut reals = [0.0; 10];
+    let mut bools = [FMI2_FALSE; 3];
+    let mut t = 0.0;
+    let mut result = Ok(());
+    for _ in 0..STEPS {
+        // SAFETY: `c` is live until freed below.
+        result = unsafe { communication_point(c, t, step, &mut reals, &mut bools) };
+        if result.is_err() {
+            break;
+        }
+        t += H;
+        std::hint::black_box(&reals);
+    }
+    let mut evals = 0;
+    // SAFETY: `c` is live; freed exactly once.
+    unsafe {
+        fmi2GetInteger(c, &vr::RHS_EVALUATIONS, 1, &mut evals);
+        fmi2FreeInstance(c);
+    }
+    result?;
+    Ok(Extra::new()
+        .with("steps", STEPS as f64)
+        .with("rhs", f64::from(evals))
+        .with("theta_end", reals[0]))
+}
