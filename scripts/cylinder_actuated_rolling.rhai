@@ -6,33 +6,34 @@
 //         --stop-time 25
 // The FMU's built-in controller is off (controller = 0): the script commands leg[j].cmd itself.
 //
-// Conventions (models/src/cylinder/geometry.rs): θ > 0 rolls toward +x; the ground frame's y
-// points down, so the contact point is at ground angle 90°. Hinge j sits at chassis angle
-// 20.5° + (j-1)·90° and a closed leg spans the rim from its hinge forward by 90°, its free end
-// leading. Rolling forward, the contact sweeps leg 1, then 4, 3, 2: each leg's window is the one
-// of leg 1 moved by +90° per place in that order, and legs open in the sequence 1 → 4 → 3 → 2.
-// A leg opened in the front upper quadrant moves its centre of mass ahead of the contact point
-// (forward gravity torque about the contact); it must be closed again before its free end meets
-// the ground, at θ_free = -20.5° + phase.
+// The controller is the one of the paper (and of the FMU's built-in controller = 2, which this
+// script reproduces at the communication steps): leg j opens when the chassis angle θ passes
+// its open angle θ_Oj and closes at θ_Cj = θ_Oj + range_j; with dynamic ranges
+// range_j = R·max(0, 1 − |θ̇|/Ω_L), recomputed at each event for every leg but the one whose
+// actuation just ended. The angles are the FMU's own setting (parameters open_angle, range),
+// so the script and the built-in controller always agree.
+//
+// Conventions (models/src/cylinder/geometry.rs): θ > 0 rolls toward +x. Hinge j sits 90° further
+// round the chassis than hinge j-1, so it reaches the same place a quarter turn earlier: rolling
+// forward the legs take turns 1 → 4 → 3 → 2 → 1, and θ_Oj = θ_O1 + 90°·place(j) (mod 2π) with
+// place = 0, 3, 2, 1 for legs 1-4.
 
 // Parameters applied to the FMU before it initializes (`trrex run` reads them from here;
 // `--param name=value` on the command line overrides them).
 fn parameters() {
     #{
         controller: 0,                                      // legs from the leg[j].cmd inputs
+        OmegaL: 4.0 * PI(),                                 // rad/s, limiting speed (case 4)
         lx: 0.2419, ly: 0.0500, mL: 1.4240, IzC: 0.0137,    // leg design B (paper Table 2)
         g: 9.81, Crr: 0.0035, mu_s: 0.5, beta: 0.0,         // Surface 1, terrazzo (Table 4)
     }
 }
 
-// Controller settings (angles of leg 1; the other legs are phased by 90°).
+// Mission settings.
 fn settings() {
     #{
         t_start: 5.0,              // s, actuation begins
         t_end: 15.0,               // s, actuation ends, all legs close, the rover coasts
-        omega_l: 4.0 * PI(),       // rad/s, limiting speed: the range shrinks to zero there
-        open_1: rad(-100.0),       // θ_O1: leg 1 opens here (front upper quadrant)
-        close_1: rad(-40.0),       // θ_C1 at rest: leg 1 closes here when |θ̇| = 0
         rest_speed: 0.01,          // rad/s, below this while coasting the rover is at rest
     }
 }
@@ -44,9 +45,8 @@ fn place(j) {
 
 // Range of operation θ_C - θ_O at speed |omega| (dynamic ranges: linear to zero at Ω_L).
 fn dynamic_range(cfg, omega) {
-    let full = cfg.close_1 - cfg.open_1;
     let shrink = abs(omega) / cfg.omega_l;
-    if shrink >= 1.0 { 0.0 } else { full * (1.0 - shrink) }
+    if shrink >= 1.0 { 0.0 } else { cfg.range * (1.0 - shrink) }
 }
 
 // Functions that use the mission state are called as methods, `this.f(...)`, so that `this`
@@ -57,6 +57,12 @@ fn init(sim) {
     if sim.get("controller") != 0 {
         throw "this mission commands the legs itself: run the FMU with controller = 0";
     }
+    if sim.get("direction") != 1 {
+        throw "this mission rolls toward +x: run the FMU with direction = 1";
+    }
+    cfg.open_1 = sim.get("open_angle");     // θ_O1, rad
+    cfg.range = sim.get("range");           // R, rad: range of operation at rest
+    cfg.omega_l = sim.get("OmegaL");        // Ω_L, rad/s
     this.cfg = cfg;
     this.cmd = [];
     this.open = [];
