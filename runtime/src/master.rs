@@ -299,6 +299,7 @@ impl Master {
                 cache: vec![None; n],
             });
         }
+        check_fixed_step_fmus(&slots, &experiment)?;
         let recorded = default_recorded(&slots);
         Ok(Self {
             slots,
@@ -356,6 +357,12 @@ impl Master {
         }
     }
 
+    /// [`SimAccess::resolve`] with close matches suggested for a mistyped name.
+    fn lookup(&self, name: &str) -> Result<VarRef, MasterError> {
+        self.resolve(name)
+            .map_err(|e| with_suggestions(e, &self.variable_names()))
+    }
+
     fn var(&self, v: VarRef) -> &Variable {
         self.slots[v.fmu].variable(v.index)
     }
@@ -369,7 +376,7 @@ impl Master {
                 "connection '{spec}' must read 'fmuA.out -> fmuB.in'"
             ))
         })?;
-        let (from, to) = (self.resolve(from.trim())?, self.resolve(to.trim())?);
+        let (from, to) = (self.lookup(from.trim())?, self.lookup(to.trim())?);
         let (fv, tv) = (self.var(from), self.var(to));
         let (fname, tname) = (self.name_of(from), self.name_of(to));
         if fv.causality != Causality::Output {
@@ -404,7 +411,7 @@ impl Master {
     /// variable's type (`Crr=0.0175`, `actuate=true`).
     pub fn set_value(&mut self, name: &str, text: &str) -> Result<(), MasterError> {
         self.configuring("setting start values")?;
-        let v = self.resolve(name)?;
+        let v = self.lookup(name)?;
         let var = self.var(v);
         let full = self.name_of(v);
         let value = Value::parse(var.ty, text).map_err(|e| MasterError::NotSettable {
@@ -435,7 +442,7 @@ impl Master {
         self.configuring("choosing recorded variables")?;
         let mut refs = Vec::with_capacity(names.len());
         for n in names {
-            let v = self.resolve(n)?;
+            let v = self.lookup(n)?;
             if v.ty == VarType::String {
                 return Err(MasterError::Config(format!(
                     "'{n}' is a String: only numbers and Booleans can be recorded"
@@ -463,6 +470,7 @@ impl Master {
                     name: self.column_name(v),
                     unit: var.unit.clone(),
                     boolean: v.ty == VarType::Boolean,
+                    discrete: v.ty != VarType::Real || var.variability != Variability::Continuous,
                     display,
                 }
             })
@@ -842,6 +850,49 @@ impl Master {
         check_bounds(&self.name_of(v), var, &value)?;
         self.write(v, &value)
     }
+}
+
+/// An FMU that cannot handle a variable communication step needs steps that divide the
+/// interval: a shorter last step would be refused by it.
+fn check_fixed_step_fmus(slots: &[Slot], exp: &Experiment) -> Result<(), MasterError> {
+    let n = exp.step_count() as f64;
+    let even = ((exp.stop_time - exp.start_time) - n * exp.step).abs()
+        <= 1e-9 * (exp.stop_time - exp.start_time).abs().max(exp.step);
+    let fixed = slots.iter().find(|s| {
+        !s.fmu
+            .model_description()
+            .co_simulation
+            .can_handle_variable_communication_step_size
+    });
+    match fixed {
+        Some(s) if !even => Err(MasterError::Config(format!(
+            "FMU '{}' cannot handle a variable communication step, and a step of {} s does not \
+             divide [{}, {}] s: choose a step that does",
+            s.name, exp.step, exp.start_time, exp.stop_time
+        ))),
+        _ => Ok(()),
+    }
+}
+
+/// Adds close matches to an unknown-variable error (for names typed on the command line).
+fn with_suggestions(err: MasterError, known: &[String]) -> MasterError {
+    let MasterError::UnknownVariable(name) = &err else {
+        return err;
+    };
+    let mut close: Vec<(f64, &String)> = known
+        .iter()
+        .map(|k| (strsim::jaro_winkler(name, k), k))
+        .filter(|(score, _)| *score > 0.8)
+        .collect();
+    close.sort_by(|a, b| b.0.total_cmp(&a.0));
+    if close.is_empty() {
+        return err;
+    }
+    let names: Vec<&str> = close.iter().take(3).map(|(_, k)| k.as_str()).collect();
+    MasterError::Config(format!(
+        "unknown variable '{name}' (did you mean {}?)",
+        names.join(", ")
+    ))
 }
 
 fn control_reason(c: Control) -> Option<String> {

@@ -26,6 +26,7 @@ struct Panel {
 /// Groups the columns into panels, keeping the order of first appearance.
 fn panels(rec: &Recording) -> Vec<Panel> {
     let mut out: Vec<(String, Panel)> = Vec::new();
+    // Labels get the variable names once the grouping is known (see `name_labels`).
     for (j, c) in rec.columns.iter().enumerate() {
         let (key, label, scale) = if c.boolean {
             ("<bool>".to_string(), "flag (0/1)".to_string(), (1.0, 0.0))
@@ -49,7 +50,32 @@ fn panels(rec: &Recording) -> Vec<Panel> {
             )),
         }
     }
-    out.into_iter().map(|(_, p)| p).collect()
+    out.into_iter().map(|(_, p)| name_labels(p)).collect()
+}
+
+/// Prefixes a unit label with the panel's variable names when they are few (`F_N, F_fr [N]`).
+fn name_labels(mut p: Panel) -> Panel {
+    if p.y_label.starts_with('[') && p.series.len() <= 3 {
+        let names: Vec<&str> = p.series.iter().map(|(_, n)| n.as_str()).collect();
+        p.y_label = format!("{} {}", names.join(", "), p.y_label);
+    }
+    p
+}
+
+/// Points of one series; piecewise-constant columns become steps (value held until the
+/// next communication point).
+fn series_points(time: &[f64], values: Vec<f64>, discrete: bool) -> Vec<(f64, f64)> {
+    if !discrete {
+        return time.iter().copied().zip(values).collect();
+    }
+    let mut pts = Vec::with_capacity(2 * time.len());
+    for (i, (&t, &v)) in time.iter().zip(&values).enumerate() {
+        if i > 0 {
+            pts.push((t, values[i - 1]));
+        }
+        pts.push((t, v));
+    }
+    pts
 }
 
 /// Writes the recorded variables against time to an SVG file.
@@ -112,7 +138,11 @@ fn draw_panel<DB: DrawingBackend>(
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let (factor, offset) = panel.scale;
     let shown = |j: usize| rec.values[j].iter().map(move |v| factor * v + offset);
-    let (y0, y1) = value_range(panel.series.iter().flat_map(|(j, _)| shown(*j)));
+    let (y0, y1) = if panel.series.iter().all(|(j, _)| rec.columns[*j].boolean) {
+        (-0.1, 1.1)
+    } else {
+        value_range(panel.series.iter().flat_map(|(j, _)| shown(*j)))
+    };
     let mut chart = ChartBuilder::on(area)
         .margin(12)
         .x_label_area_size(36)
@@ -127,7 +157,7 @@ fn draw_panel<DB: DrawingBackend>(
         .draw()?;
     for (n, (j, name)) in panel.series.iter().enumerate() {
         let color = Palette99::pick(n).to_rgba();
-        let points = rec.time.iter().copied().zip(shown(*j));
+        let points = series_points(&rec.time, shown(*j).collect(), rec.columns[*j].discrete);
         chart
             .draw_series(LineSeries::new(points, color.stroke_width(2)))?
             .label(name.as_str())
@@ -155,6 +185,7 @@ mod tests {
             name: name.into(),
             unit: unit.map(Into::into),
             boolean,
+            discrete: boolean,
             display: None,
         }
     }
@@ -175,9 +206,26 @@ mod tests {
         rec.begin(&cols).unwrap();
         let p = panels(&rec);
         let labels: Vec<&str> = p.iter().map(|p| p.y_label.as_str()).collect();
-        assert_eq!(labels, ["[deg]", "[N]", "flag (0/1)", "ratio [-]"]);
+        assert_eq!(
+            labels,
+            ["theta [deg]", "F_N, F_fr [N]", "flag (0/1)", "ratio [-]"]
+        );
         assert_eq!(p[1].series.iter().map(|s| s.0).collect::<Vec<_>>(), [1, 3]);
         assert!((p[0].scale.0 - 57.29577951308232).abs() < 1e-12);
+    }
+
+    #[test]
+    fn discrete_series_are_held_between_points() {
+        let t = [0.0, 1.0, 2.0];
+        let v = vec![0.0, 1.0, 0.0];
+        assert_eq!(
+            series_points(&t, v.clone(), false),
+            [(0.0, 0.0), (1.0, 1.0), (2.0, 0.0)]
+        );
+        assert_eq!(
+            series_points(&t, v, true),
+            [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (2.0, 1.0), (2.0, 0.0)]
+        );
     }
 
     #[test]

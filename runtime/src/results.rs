@@ -25,6 +25,9 @@ pub struct Column {
     pub unit: Option<String>,
     /// Boolean (written as 0/1).
     pub boolean: bool,
+    /// Piecewise constant between communication points (Integer, Boolean or discrete Real):
+    /// plotted as steps.
+    pub discrete: bool,
     /// Display unit for plots: (name, factor, offset) with display = factor·value + offset.
     /// The CSV keeps SI values, as FMPy does.
     pub display: Option<(String, f64, f64)>,

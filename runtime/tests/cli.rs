@@ -229,7 +229,7 @@ fn ctrl_c_stops_the_run_and_keeps_a_readable_csv() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = integrator_fmu(dir.path());
     let csv = dir.path().join("long.csv");
-    let mut child = Command::new(env!("CARGO_BIN_EXE_trrex"))
+    let child = Command::new(env!("CARGO_BIN_EXE_trrex"))
         .args([
             "simulate",
             fmu.to_str().unwrap(),

@@ -454,3 +454,43 @@ fn values_are_read_once_per_point_and_batched() {
     assert_eq!(rec.time.len(), 11);
     assert_eq!(reader.calls_at_finish, Some(11 + 10));
 }
+
+#[test]
+fn mistyped_names_get_suggestions() {
+    let f = fixture();
+    let mut m = master(&f.fmu, &["a"], 1.0, 0.1);
+    let e = m.set_value("max_stp", "1").unwrap_err().to_string();
+    assert!(
+        e.contains("unknown variable 'max_stp' (did you mean max_step"),
+        "{e}"
+    );
+    let e = m.record(&["postive".into()]).unwrap_err().to_string();
+    assert!(e.contains("did you mean positive"), "{e}");
+}
+
+#[test]
+fn fixed_step_fmus_need_a_step_that_divides_the_interval() {
+    let dir = tempfile::tempdir().unwrap();
+    let so = build_integrator_so(dir.path(), &[]);
+    let xml = INTEGRATOR_XML.replace(
+        "canHandleVariableCommunicationStepSize=\"true\"",
+        "canHandleVariableCommunicationStepSize=\"false\"",
+    );
+    let path = dir.path().join("fixed.fmu");
+    write_zip(&path, &integrator_entries(&so, &xml));
+    let fmu = Fmu::open(&path).unwrap();
+    let new = |h| {
+        Master::new(
+            vec![("a".into(), fmu.clone())],
+            experiment(1.0, h),
+            MasterOptions::default(),
+        )
+    };
+    let e = new(0.3).err().unwrap().to_string();
+    assert!(
+        e.contains("cannot handle a variable communication step"),
+        "{e}"
+    );
+    assert!(new(0.1).is_ok());
+    assert!(new(0.25).is_ok());
+}

@@ -302,6 +302,14 @@ impl Instance {
                 log: log.take_recent(),
             });
         }
+        if verbose {
+            // As FMPy's --fmi-logging: every category on (no category list = all of them).
+            // SAFETY: live component; a zero-length category list.
+            let s = unsafe { (fmu.api().set_debug_logging)(component, FMI2_TRUE, 0, ptr::null()) };
+            if s != Fmi2Status::OK {
+                eprintln!("{name}: fmi2SetDebugLogging returned {}", s.name());
+            }
+        }
         Ok(Self {
             fmu: fmu.clone(),
             component,

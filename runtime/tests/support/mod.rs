@@ -85,19 +85,24 @@ pub fn workspace_root() -> PathBuf {
         .to_path_buf()
 }
 
-/// `target/fmu/trrex_cylinder.fmu`, packaged first (`cargo run -p xtask -- fmu`, with its own
-/// target dir so the nested cargo cannot deadlock on ours) when it is missing. `None` (after
-/// a loud message) only if packaging fails outside `cargo xtask test`.
+/// Serialises the nested packaging build between the tests of one binary.
+static BUILD: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// `target/fmu/trrex_cylinder.fmu`, packaged first (`cargo run --release -p xtask -- fmu`,
+/// with its own target dir so the nested cargo cannot deadlock on ours) when it is missing.
+/// If packaging fails: a panic under CI (`cargo xtask test` packages before testing, so
+/// there it is never missing), else `None` after a loud message.
 pub fn cylinder_fmu() -> Option<PathBuf> {
     let root = workspace_root();
     let fmu = root.join("target/fmu/trrex_cylinder.fmu");
+    let _guard = BUILD.lock().unwrap_or_else(|e| e.into_inner());
     if fmu.is_file() {
         return Some(fmu);
     }
     let status = Command::new(env!("CARGO"))
-        .args(["run", "--quiet", "-p", "xtask", "--", "fmu"])
+        .args(["run", "--release", "--quiet", "-p", "xtask", "--", "fmu"])
         .current_dir(&root)
-        .env("CARGO_TARGET_DIR", root.join("target/xtask-nested"))
+        .env("CARGO_TARGET_DIR", root.join("target/e2e-nested"))
         .status();
     if fmu.is_file() {
         return Some(fmu);
@@ -106,7 +111,7 @@ pub fn cylinder_fmu() -> Option<PathBuf> {
         "cylinder FMU missing and `cargo xtask fmu` did not produce it ({status:?}): {}",
         fmu.display()
     );
-    if std::env::var_os("TRREX_XTASK_TEST").is_some() {
+    if std::env::var_os("CI").is_some() {
         panic!("{msg}");
     }
     eprintln!("\n*** SKIPPING cylinder-FMU checks: {msg} ***\n");
