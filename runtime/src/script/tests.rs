@@ -1,6 +1,7 @@
 //! Mission engine tests against an in-memory simulation (no FMU needed).
 
 use std::collections::HashMap;
+use std::f64::consts::PI;
 use std::path::Path;
 use std::time::Duration;
 
@@ -36,6 +37,11 @@ impl MockSim {
         vars.extend((1..=4).map(|j| real(&format!("leg[{j}].cmd"))));
         vars.extend(["interference", "slipping", "stalled"].map(boolean));
         vars.push(("controller".into(), VarType::Integer, Dynamic::from_int(0)));
+        vars.push(("direction".into(), VarType::Integer, Dynamic::from_int(1)));
+        // The FMU's controller setting (its defaults: models/src/cylinder PROTOTYPE_CONTROLLER).
+        for (n, v) in [("open_angle", -2.0), ("range", 1.25), ("OmegaL", 4.0 * PI)] {
+            vars.push((n.into(), VarType::Real, Dynamic::from_float(v)));
+        }
         Self {
             t: 0.0,
             dt: 0.001,
@@ -370,7 +376,6 @@ fn print_goes_to_the_master_log() {
 /// so what is checked is the controller logic, not the physics.
 mod cylinder_script {
     use super::*;
-    use std::f64::consts::PI;
 
     fn script() -> Mission {
         let path = concat!(
@@ -441,14 +446,10 @@ mod cylinder_script {
             let next = if w[0] == 1 { 4 } else { w[0] - 1 };
             assert_eq!(w[1], next, "sequence 1 -> 4 -> 3 -> 2 -> 1: {order:?}");
         }
-        // Static range 60°; at |θ̇| = Ω_L/2 the dynamic range is 30° (one step of slack).
+        // Range 1.25 rad at rest; at |θ̇| = Ω_L/2 the dynamic range is half (one step of slack).
         let slack = omega * 0.001 + 1e-9;
         for s in &spans[1..] {
-            assert!(
-                (s - PI / 6.0).abs() <= slack,
-                "open span {} deg",
-                s.to_degrees()
-            );
+            assert!((s - 0.625).abs() <= slack, "open span {s} rad");
         }
         assert_eq!(end, vec![0.0; 4], "all legs closed while coasting");
     }
