@@ -153,7 +153,9 @@ fn null_cases(report: &mut Report, fmu: &Fmu) {
             Ok(messages(&sink))
         });
     }
-    report.check("instantiate.null.no_callbacks", || {
+    report.check("instantiate.null_functions_pointer", || {
+        // The standard requires the struct; an FMU may refuse or treat NULL as no callbacks,
+        // but must neither crash nor hand out an instance that does not work.
         let call = Call {
             name: Some("i"),
             ty: cs,
@@ -161,8 +163,12 @@ fn null_cases(report: &mut Report, fmu: &Fmu) {
             resources: Some(res),
         };
         let c = instantiate(fmu, &call, None);
-        ensure!(c.is_null(), "accepted a NULL functions pointer");
-        Ok(String::new())
+        if c.is_null() {
+            return Ok("refused".into());
+        }
+        let r = exercise(fmu, c);
+        free(fmu, c);
+        r.map(|_| "accepted as no callbacks; the instance works".into())
     });
 }
 
@@ -316,6 +322,7 @@ fn callback_forms(report: &mut Report, fmu: &Fmu) {
         );
         Ok(String::new())
     });
+    report.check("logging.categories", || categories(fmu));
     report.check("logging.quiet_when_off", || {
         let sink = Box::<LogSink>::default();
         let cb = callbacks(&*sink as *const LogSink as *mut c_void);
@@ -334,6 +341,71 @@ fn callback_forms(report: &mut Report, fmu: &Fmu) {
         );
         Ok(String::new())
     });
+}
+
+/// Requirement 7: debug logging per declared category; unknown categories refused; every
+/// message carries a declared category; switching logging off silences fmi2OK messages.
+fn categories(fmu: &Fmu) -> anyhow::Result<String> {
+    let declared = &fmu.model.log_categories;
+    ensure!(!declared.is_empty(), "no LogCategories declared");
+    let inst = super::instance::Instance::new(fmu, "categories")?;
+    let names: Vec<CString> = declared
+        .iter()
+        .map(|c| CString::new(c.as_str()))
+        .collect::<Result<_, _>>()?;
+    let ptrs: Vec<t::fmi2String> = names.iter().map(|c| c.as_ptr()).collect();
+    let dbg = fmu.api.set_debug_logging;
+    // SAFETY: valid component and arrays of `len` strings.
+    inst.ok("fmi2SetDebugLogging(all declared)", unsafe {
+        dbg(inst.c, 1, ptrs.len(), ptrs.as_ptr())
+    })?;
+    let unknown = CString::new("noSuchCategory")?;
+    let s = unsafe { dbg(inst.c, 1, 1, [unknown.as_ptr()].as_ptr()) };
+    ensure!(
+        s == t::Fmi2Status::ERROR,
+        "an undeclared category gave {}",
+        s.name()
+    );
+    let _ = unsafe { (fmu.api.exit_initialization_mode)(inst.c) }; // an error to log
+    inst.initialize(None, &[])?;
+    Scenario::DEFAULT.run(&inst, 0, 3)?;
+    let logged = inst.sink.0.lock().map(|v| v.clone()).unwrap_or_default();
+    let stray: Vec<_> = logged
+        .iter()
+        .filter(|r| !declared.contains(&r.category))
+        .collect();
+    ensure!(
+        stray.is_empty(),
+        "messages with undeclared categories: {:?}",
+        stray.iter().map(|r| &r.category).collect::<Vec<_>>()
+    );
+    inst.ok("fmi2SetDebugLogging(off)", unsafe {
+        dbg(inst.c, 0, 0, null())
+    })?;
+    // What the switching call itself traced is fair; from the next call on, silence.
+    let before = inst.sink.0.lock().map(|v| v.len()).unwrap_or(0);
+    Scenario::DEFAULT.run(&inst, 3, 3)?;
+    let after: Vec<_> = inst
+        .sink
+        .0
+        .lock()
+        .map(|v| v[before..].to_vec())
+        .unwrap_or_default();
+    let chatty: Vec<_> = after
+        .iter()
+        .filter(|r| r.status == t::Fmi2Status::OK)
+        .collect();
+    ensure!(
+        chatty.is_empty(),
+        "{} fmi2OK messages after logging was switched off, e.g. [{}] {}",
+        chatty.len(),
+        chatty[0].category,
+        chatty[0].text
+    );
+    Ok(format!(
+        "{} categories, {before} messages while on",
+        declared.len()
+    ))
 }
 
 /// Requirement 7: every format string the FMU passed (anywhere in this run) is `"%s"` or has

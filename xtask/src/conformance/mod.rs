@@ -211,7 +211,12 @@ impl Report {
 
     fn fail(&mut self, name: &str, reason: &str) {
         self.failed += 1;
-        println!("FAIL {}{name}: {reason}", self.prefix);
+        let reason: Vec<&str> = reason
+            .lines()
+            .map(str::trim)
+            .filter(|l| !l.is_empty())
+            .collect();
+        println!("FAIL {}{name}: {}", self.prefix, reason.join(" | "));
     }
 }
 

@@ -74,6 +74,8 @@ pub struct Model {
     pub variable_step: bool,
     /// Whether a `ModelExchange` element exists.
     pub has_model_exchange: bool,
+    /// `LogCategories/Category/@name`.
+    pub log_categories: Vec<String>,
     /// Variables in document order (index i is ModelStructure index i + 1).
     pub variables: Vec<Variable>,
     /// `ModelStructure/Outputs/Unknown/@index` (1-based).
@@ -113,6 +115,10 @@ impl Model {
                 .can_handle_variable_communication_step_size
                 .unwrap_or(false),
             has_model_exchange: doc.model_exchange.is_some(),
+            log_categories: doc
+                .log_categories
+                .map(|c| c.categories.into_iter().map(|c| c.name).collect())
+                .unwrap_or_default(),
             variables,
             outputs: indices(structure.outputs),
             initial_unknowns: indices(structure.initial_unknowns),
@@ -194,6 +200,8 @@ struct XmlDoc {
     co_simulation: Option<XmlCs>,
     #[serde(rename = "ModelExchange")]
     model_exchange: Option<serde::de::IgnoredAny>,
+    #[serde(rename = "LogCategories")]
+    log_categories: Option<XmlCategories>,
     #[serde(rename = "ModelVariables")]
     model_variables: Option<XmlVars>,
     #[serde(rename = "ModelStructure")]
@@ -212,6 +220,18 @@ struct XmlCs {
     can_not_use_memory_management_functions: Option<bool>,
     #[serde(rename = "@canHandleVariableCommunicationStepSize")]
     can_handle_variable_communication_step_size: Option<bool>,
+}
+
+#[derive(Deserialize)]
+struct XmlCategories {
+    #[serde(rename = "Category", default)]
+    categories: Vec<XmlCategory>,
+}
+
+#[derive(Deserialize)]
+struct XmlCategory {
+    #[serde(rename = "@name")]
+    name: String,
 }
 
 #[derive(Deserialize)]
@@ -281,6 +301,7 @@ mod tests {
     const XML: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName="m" guid="{g}">
   <CoSimulation modelIdentifier="m" canGetAndSetFMUstate="true"/>
+  <LogCategories><Category name="logAll"/></LogCategories>
   <ModelVariables>
     <ScalarVariable name="k" valueReference="0" causality="parameter" variability="fixed">
       <Real start="2.5" min="0"/>
@@ -297,6 +318,7 @@ mod tests {
         let m = Model::parse(XML).unwrap();
         assert_eq!(m.guid, "{g}");
         assert!(m.can_get_set_state && !m.can_serialize_state);
+        assert_eq!(m.log_categories, ["logAll"]);
         let k = m.var("k").unwrap();
         assert_eq!(
             (k.ty, k.initial.as_str(), k.min),

@@ -126,14 +126,17 @@ fn safe_entry_name(n: &str) -> bool {
     !n.contains('\\')
         && !n.starts_with('/')
         && !n.split('/').any(|c| c == "..")
-        && !n.chars().nth(1).is_some_and(|c| c == ':')
+        && n.chars().nth(1).is_none_or(|c| c != ':')
 }
 
 /// Dynamic symbols the ELF linker itself may export from any shared object.
 const LINKER_SYMBOLS: [&str; 2] = ["_init", "_fini"];
 
+/// A glibc symbol version, (major, minor).
+type GlibcVersion = (u32, u32);
+
 /// The defined, exported dynamic symbols of a shared object, and its needed glibc versions.
-fn exported_symbols(so: &Path) -> anyhow::Result<(BTreeSet<String>, Vec<(u32, u32)>)> {
+fn exported_symbols(so: &Path) -> anyhow::Result<(BTreeSet<String>, Vec<GlibcVersion>)> {
     let data = std::fs::read(so)?;
     let file = object::File::parse(&*data).context("not an object file")?;
     ensure!(
@@ -162,7 +165,7 @@ fn exported_symbols(so: &Path) -> anyhow::Result<(BTreeSet<String>, Vec<(u32, u3
 }
 
 /// `GLIBC_2.34` → (2, 34).
-fn glibc_version(s: &str) -> Option<(u32, u32)> {
+fn glibc_version(s: &str) -> Option<GlibcVersion> {
     let v = s.strip_prefix("GLIBC_")?;
     let mut it = v.split('.');
     Some((it.next()?.parse().ok()?, it.next()?.parse().ok()?))

@@ -87,7 +87,10 @@ fn set_all(inst: &Instance, phase: Phase, readable: bool) -> Vec<String> {
         if let (Some(b), false) = (before, allowed) {
             let after = inst.get_vr(v.ty, v.vr).1;
             if after.to_bits() != b.to_bits() {
-                bad.push(format!("{}: refused set changed it {b} -> {after}", v.name));
+                bad.push(format!(
+                    "{}: a forbidden set changed it {b} -> {after}",
+                    v.name
+                ));
             }
         }
     }
@@ -154,6 +157,7 @@ pub fn checks(report: &mut Report, fmu: &Fmu) {
     report.check("vr.unknown", || unknown_references(&inst));
     report.check("set.nan_and_out_of_range", || bad_values(fmu));
     report.check("strings", || strings(&inst));
+    report.check("strings.set_copies", || set_string_copies(fmu));
     report.check("get.Terminated", || {
         inst.ok("fmi2Terminate", inst.terminate())?;
         verdict(get_all(&inst), &format!("{n} variables"))
@@ -279,6 +283,49 @@ fn strings(inst: &Instance) -> anyhow::Result<String> {
     }
     ensure!(bad.is_empty(), "{}", bad.join("; "));
     Ok("String variables stable".into())
+}
+
+/// fmi2SetString copies: overwriting the caller's buffer after the call changes nothing.
+fn set_string_copies(fmu: &Fmu) -> anyhow::Result<String> {
+    let Some(v) = fmu
+        .model
+        .variables
+        .iter()
+        .find(|v| v.ty == BaseType::String && settable(v, Phase::Instantiated))
+    else {
+        return Ok("no settable String variable".into());
+    };
+    let inst = Instance::new(fmu, "set-string")?;
+    let value = v.start.clone().unwrap_or_default();
+    let mut buf = value.clone().into_bytes();
+    buf.push(0);
+    // SAFETY: a NUL-terminated buffer alive during the call.
+    let s = unsafe {
+        (inst.api.set_string)(
+            inst.c,
+            [v.vr].as_ptr(),
+            1,
+            [buf.as_ptr() as *const std::ffi::c_char].as_ptr(),
+        )
+    };
+    inst.ok(&format!("fmi2SetString {}", v.name), s)?;
+    let n = buf.len() - 1;
+    buf[..n].fill(b'X');
+    inst.ok("fmi2SetupExperiment", inst.setup(0.0, None))?;
+    inst.ok("fmi2EnterInitializationMode", inst.enter_init())?;
+    let mut p = [std::ptr::null()];
+    let s = unsafe { (inst.api.get_string)(inst.c, [v.vr].as_ptr(), 1, p.as_mut_ptr()) };
+    inst.ok(&format!("fmi2GetString {}", v.name), s)?;
+    ensure!(!p[0].is_null(), "fmi2GetString gave NULL");
+    let got = unsafe { CStr::from_ptr(p[0]) }
+        .to_string_lossy()
+        .into_owned();
+    ensure!(
+        got == value,
+        "{} reads {got:?} after the caller's buffer changed, want {value:?}",
+        v.name
+    );
+    Ok(format!("{} = {value:?} kept", v.name))
 }
 
 #[cfg(test)]
