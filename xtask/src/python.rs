@@ -86,8 +86,12 @@ fn create_venv(venv: &Path) -> anyhow::Result<()> {
     let base = base_python();
     eprintln!("xtask python: creating {} with {base}", venv.display());
     std::fs::create_dir_all(workspace::target())?;
-    workspace::run(Command::new(&base).args(["-m", "venv", "--clear"]).arg(venv))
-        .with_context(|| format!("`{base} -m venv` failed (is the venv module installed?)"))
+    workspace::run(
+        Command::new(&base)
+            .args(["-m", "venv", "--clear"])
+            .arg(venv),
+    )
+    .with_context(|| format!("`{base} -m venv` failed (is the venv module installed?)"))
 }
 
 fn install(python: &Path) -> anyhow::Result<()> {
