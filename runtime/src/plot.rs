@@ -62,6 +62,33 @@ fn name_labels(mut p: Panel) -> Panel {
     p
 }
 
+/// Most points drawn per series; longer series are reduced by [`decimate`].
+const MAX_POINTS: usize = 4 * WIDTH as usize;
+
+/// Reduces a long series to at most about [`MAX_POINTS`] points by keeping, in each of
+/// `MAX_POINTS / 4` consecutive buckets, its first, lowest, highest and last point (in time
+/// order): at the figure's resolution the drawn envelope is unchanged, peaks included,
+/// while the SVG stays small for runs of 10⁵–10⁶ points.
+fn decimate(points: Vec<(f64, f64)>) -> Vec<(f64, f64)> {
+    if points.len() <= MAX_POINTS {
+        return points;
+    }
+    let buckets = MAX_POINTS / 4;
+    let size = points.len().div_ceil(buckets);
+    let mut out = Vec::with_capacity(MAX_POINTS);
+    for chunk in points.chunks(size) {
+        let lo = (0..chunk.len()).min_by(|&a, &b| chunk[a].1.total_cmp(&chunk[b].1));
+        let hi = (0..chunk.len()).max_by(|&a, &b| chunk[a].1.total_cmp(&chunk[b].1));
+        let mut keep = vec![0, chunk.len() - 1];
+        keep.extend(lo);
+        keep.extend(hi);
+        keep.sort_unstable();
+        keep.dedup();
+        out.extend(keep.into_iter().map(|i| chunk[i]));
+    }
+    out
+}
+
 /// Points of one series; piecewise-constant columns become steps (value held until the
 /// next communication point).
 fn series_points(time: &[f64], values: Vec<f64>, discrete: bool) -> Vec<(f64, f64)> {
@@ -157,7 +184,11 @@ fn draw_panel<DB: DrawingBackend>(
         .draw()?;
     for (n, (j, name)) in panel.series.iter().enumerate() {
         let color = Palette99::pick(n).to_rgba();
-        let points = series_points(&rec.time, shown(*j).collect(), rec.columns[*j].discrete);
+        let points = decimate(series_points(
+            &rec.time,
+            shown(*j).collect(),
+            rec.columns[*j].discrete,
+        ));
         chart
             .draw_series(LineSeries::new(points, color.stroke_width(2)))?
             .label(name.as_str())
@@ -226,6 +257,33 @@ mod tests {
             series_points(&t, v, true),
             [(0.0, 0.0), (1.0, 0.0), (1.0, 1.0), (2.0, 1.0), (2.0, 0.0)]
         );
+    }
+
+    #[test]
+    fn decimation_keeps_extremes_order_and_ends() {
+        let n = 100_000;
+        let pts: Vec<(f64, f64)> = (0..n)
+            .map(|i| {
+                (
+                    i as f64,
+                    if i == 54_321 {
+                        50.0
+                    } else {
+                        (i as f64 * 0.01).sin()
+                    },
+                )
+            })
+            .collect();
+        let d = decimate(pts.clone());
+        assert!(d.len() <= MAX_POINTS, "{}", d.len());
+        assert_eq!(d.first(), pts.first());
+        assert_eq!(d.last(), pts.last());
+        assert!(d.contains(&(54_321.0, 50.0)), "spike lost");
+        assert!(d.windows(2).all(|w| w[0].0 < w[1].0), "time order");
+        let min = d.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+        assert!((min + 1.0).abs() < 1e-6);
+        let short: Vec<(f64, f64)> = pts[..100].to_vec();
+        assert_eq!(decimate(short.clone()), short);
     }
 
     #[test]
