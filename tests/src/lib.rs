@@ -42,7 +42,11 @@ pub fn cylinder_fmu() -> PathBuf {
             .status()
             .expect("cannot start cargo to package the FMU");
         assert!(status.success(), "cargo xtask fmu failed: {status}");
-        assert!(fmu.exists(), "cargo xtask fmu did not write {}", fmu.display());
+        assert!(
+            fmu.exists(),
+            "cargo xtask fmu did not write {}",
+            fmu.display()
+        );
     }
     fmu
 }
@@ -159,7 +163,9 @@ impl Table {
                 .iter()
                 .map(|f| parse_cell(f.trim()))
                 .collect::<Option<Vec<f64>>>()
-                .ok_or_else(|| format!("{}: row {}: not numeric: {rec:?}", path.display(), i + 1))?;
+                .ok_or_else(|| {
+                    format!("{}: row {}: not numeric: {rec:?}", path.display(), i + 1)
+                })?;
             rows.push(row);
         }
         let index = names

@@ -40,7 +40,10 @@ fn scripted_dynamic_ranges_roll_without_interference_then_coast() {
     let log = String::from_utf8_lossy(&out.stderr);
     assert!(log.contains("mode REST -> ACTUATE"), "{log}");
     assert!(log.contains("mode ACTUATE -> COAST"), "{log}");
-    assert!(log.contains("mission: interference false, slipping false, stalled false"), "{log}");
+    assert!(
+        log.contains("mission: interference false, slipping false, stalled false"),
+        "{log}"
+    );
 
     let t = Table::read(&csv).unwrap();
     let time = t.col("time");
@@ -56,12 +59,19 @@ fn scripted_dynamic_ranges_roll_without_interference_then_coast() {
     assert!(seq.len() >= 8, "only {} leg openings: {seq:?}", seq.len());
     for w in seq.windows(2) {
         let next = if w[0] == 1 { 4 } else { w[0] - 1 };
-        assert_eq!(w[1], next, "leg order 1 -> 4 -> 3 -> 2 -> 1 broken: {seq:?}");
+        assert_eq!(
+            w[1], next,
+            "leg order 1 -> 4 -> 3 -> 2 -> 1 broken: {seq:?}"
+        );
     }
     // Nothing moves before 5 s; no leg opens after 15 s.
     let x = t.col("x");
     let at = |s: f64| time.iter().position(|&ti| ti >= s - 1e-9).unwrap();
-    assert!(x[at(4.9)].abs() < 1e-6, "rolled before actuation: x = {}", x[at(4.9)]);
+    assert!(
+        x[at(4.9)].abs() < 1e-6,
+        "rolled before actuation: x = {}",
+        x[at(4.9)]
+    );
     for j in 1..=4 {
         let g = rows_from(&t, &format!("leg[{j}].gamma"), 16.0);
         assert!(g.iter().all(|&v| v < OPEN), "leg {j} open while coasting");
@@ -69,7 +79,10 @@ fn scripted_dynamic_ranges_roll_without_interference_then_coast() {
     // Coasting: still rolling forward at 15 s, slowing down, distance growing.
     let omega = rows_from(&t, "omega", 16.0);
     assert!(omega[0] > 0.5, "coasting speed {} rad/s", omega[0]);
-    assert!(omega.windows(2).all(|w| w[1] <= w[0] + 1e-9), "speeds up while coasting");
+    assert!(
+        omega.windows(2).all(|w| w[1] <= w[0] + 1e-9),
+        "speeds up while coasting"
+    );
     assert!(x[at(25.0)] > x[at(16.0)] + 1.0, "coasted less than 1 m");
     // Rolling without slip: x = Rw·θ (the FMU's Rw).
     let theta = t.col("theta");
