@@ -1,0 +1,164 @@
+//! End to end with an FMU from another exporter: a first-order lag written in Python and
+//! packaged by pythonfmu (from the project's venv), simulated by `trrex simulate` and by
+//! `fmpy simulate` over the same stop time and step; the results must agree to 1e-12.
+//!
+//! pythonfmu's binary embeds Python but does not link libpython: it expects the host process
+//! (FMPy is a Python program) to have loaded it with global symbols. `trrex` is not a Python
+//! program, so the library is preloaded (`LD_PRELOAD=<libpython>`, the path asked from the
+//! venv's interpreter); without it the FMU is refused with an error, not a crash.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use trrex_e2e::{output, root, scratch, target, text, trrex, Table};
+
+const LAG_PY: &str = r#"
+import math
+
+from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real
+
+
+class Lag(Fmi2Slave):
+    """First-order lag tau y' = u - y, integrated exactly over each step (u held)."""
+
+    author = "trrex e2e tests"
+    description = "first-order lag"
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        self.tau = 0.5
+        self.u = 1.0
+        self.y = 0.0
+        self.register_variable(Real("tau", causality=Fmi2Causality.parameter,
+                                    variability=Fmi2Variability.tunable))
+        self.register_variable(Real("u", causality=Fmi2Causality.input))
+        self.register_variable(Real("y", causality=Fmi2Causality.output))
+
+    def do_step(self, current_time, step_size):
+        self.y = self.u + (self.y - self.u) * math.exp(-step_size / self.tau)
+        return True
+"#;
+
+/// The venv's `bin/`, created by `cargo xtask python` (nested, own target dir) if missing.
+fn venv_bin() -> PathBuf {
+    let bin = target().join("venv").join("bin");
+    if !bin.join("pythonfmu").exists() || !bin.join("fmpy").exists() {
+        let status = Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()))
+            .args(["run", "--release", "-p", "xtask", "--", "python"])
+            .current_dir(root())
+            .env("CARGO_TARGET_DIR", target().join("e2e-nested"))
+            .status()
+            .expect("cannot start cargo xtask python");
+        assert!(status.success(), "cargo xtask python failed");
+    }
+    bin
+}
+
+/// Path of the shared libpython of the venv's interpreter.
+fn libpython(bin: &Path) -> PathBuf {
+    let out = output(Command::new(bin.join("python")).args([
+        "-c",
+        "import os, sysconfig as s; print(os.path.join(s.get_config_var('LIBDIR'), s.get_config_var('LDLIBRARY')))",
+    ]));
+    assert!(out.status.success(), "{}", text(&out));
+    let lib = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
+    assert!(
+        lib.extension().is_some_and(|e| e == "so") || lib.to_string_lossy().contains(".so."),
+        "the venv's Python has no shared libpython ({}): pythonfmu FMUs need one",
+        lib.display()
+    );
+    lib
+}
+
+/// Builds Lag.fmu in `dir`.
+fn build_lag(bin: &Path, dir: &Path) -> PathBuf {
+    let script = dir.join("lag.py");
+    std::fs::write(&script, LAG_PY).unwrap();
+    let out = output(
+        Command::new(bin.join("pythonfmu"))
+            .args(["build", "-f"])
+            .arg(&script)
+            .arg("-d")
+            .arg(dir),
+    );
+    assert!(out.status.success(), "pythonfmu build: {}", text(&out));
+    let fmu = dir.join("Lag.fmu");
+    assert!(fmu.exists(), "pythonfmu wrote no {}", fmu.display());
+    fmu
+}
+
+#[test]
+fn trrex_matches_fmpy_on_a_pythonfmu_fmu() {
+    let bin = venv_bin();
+    let dir = scratch("pythonfmu");
+    let fmu = build_lag(&bin, &dir);
+    let (stop, step) = ("3", "0.01");
+
+    let fmpy_csv = dir.join("fmpy.csv");
+    let out = output(
+        Command::new(bin.join("fmpy"))
+            .arg("simulate")
+            .arg(&fmu)
+            .args(["--stop-time", stop, "--output-interval", step])
+            .args(["--start-values", "tau", "0.3"])
+            .arg("--output-file")
+            .arg(&fmpy_csv),
+    );
+    assert!(out.status.success(), "fmpy: {}", text(&out));
+
+    let trrex_csv = dir.join("trrex.csv");
+    let out = output(
+        trrex()
+            .env("LD_PRELOAD", libpython(&bin))
+            .arg("simulate")
+            .arg(&fmu)
+            .args(["--stop-time", stop, "--step", step, "--param", "tau=0.3"])
+            .arg("--out")
+            .arg(&trrex_csv),
+    );
+    assert!(out.status.success(), "trrex: {}", text(&out));
+
+    let (a, b) = (
+        Table::read(&trrex_csv).unwrap(),
+        Table::read(&fmpy_csv).unwrap(),
+    );
+    assert_eq!(a.names, b.names, "same columns");
+    assert_eq!(a.rows.len(), 301, "0 to 3 s in 0.01 s steps");
+    assert_eq!(a.rows.len(), b.rows.len(), "same communication points");
+    for (ra, rb) in a.rows.iter().zip(&b.rows) {
+        for (x, y) in ra.iter().zip(rb) {
+            assert!(
+                (x - y).abs() <= 1e-12 * x.abs().max(1.0),
+                "trrex {ra:?} vs fmpy {rb:?}"
+            );
+        }
+    }
+    // And the physics: y(3 s) = 1 − exp(−3/0.3).
+    let y_end = *a.col("y").last().unwrap();
+    assert!(
+        (y_end - (1.0 - (-10.0f64).exp())).abs() < 1e-9,
+        "y(3) = {y_end}"
+    );
+}
+
+#[test]
+fn pythonfmu_fmu_without_libpython_is_refused_cleanly() {
+    let bin = venv_bin();
+    let dir = scratch("pythonfmu_no_preload");
+    let fmu = build_lag(&bin, &dir);
+    let out = output(
+        trrex()
+            .env_remove("LD_PRELOAD")
+            .arg("simulate")
+            .arg(&fmu)
+            .args(["--stop-time", "0.1"])
+            .arg("--out")
+            .arg(dir.join("out.csv")),
+    );
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("trrex: error:") && err.contains("Lag.so"),
+        "{err}"
+    );
+}
