@@ -703,11 +703,15 @@ impl Master {
     }
 
     /// Copies each connected output to its input (values of the current point, held).
+    /// Every output is read before any input is written (Jacobi), so with direct feedthrough
+    /// the order of the connections does not matter.
     fn propagate(&mut self) -> Result<(), MasterError> {
+        let mut values = Vec::with_capacity(self.connections.len());
         for i in 0..self.connections.len() {
-            let (from, to) = self.connections[i];
-            let value = self.read(from)?;
-            self.write(to, &value)?;
+            values.push(self.read(self.connections[i].0)?);
+        }
+        for (i, value) in values.iter().enumerate() {
+            self.write(self.connections[i].1, value)?;
         }
         Ok(())
     }
