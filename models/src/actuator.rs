@@ -143,9 +143,19 @@ struct Phase {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 enum Segment {
     /// Cubic Hermite from (g0, gd0) at t0 to (g1, 0) at t0 + T, then held.
-    Cubic { t0: f64, t_len: f64, g0: f64, gd0: f64, g1: f64 },
+    Cubic {
+        t0: f64,
+        t_len: f64,
+        g0: f64,
+        gd0: f64,
+        g1: f64,
+    },
     /// Piston phases; after the last phase the piston rests at `p_end`.
-    Piston { phases: Vec<Phase>, t_end: f64, p_end: f64 },
+    Piston {
+        phases: Vec<Phase>,
+        t_end: f64,
+        p_end: f64,
+    },
 }
 
 /// The actuator of one leg: follows commands, returns (γ, γ̇, γ̈) at any time.
@@ -162,10 +172,24 @@ impl LegActuator {
     pub fn new(config: ActuatorConfig, t0: f64, cmd0: f64) -> Self {
         let g = cmd0 * config.opening_angle;
         let segment = match config.profile {
-            Profile::Cubic { duration } => Segment::Cubic { t0, t_len: duration, g0: g, gd0: 0.0, g1: g },
-            Profile::Piston(l) => Segment::Piston { phases: vec![], t_end: t0, p_end: l.length(g) },
+            Profile::Cubic { duration } => Segment::Cubic {
+                t0,
+                t_len: duration,
+                g0: g,
+                gd0: 0.0,
+                g1: g,
+            },
+            Profile::Piston(l) => Segment::Piston {
+                phases: vec![],
+                t_end: t0,
+                p_end: l.length(g),
+            },
         };
-        Self { config, segment, command: cmd0 }
+        Self {
+            config,
+            segment,
+            command: cmd0,
+        }
     }
 
     /// The command being followed (0 closed … 1 open).
@@ -184,7 +208,13 @@ impl LegActuator {
         self.segment = match self.config.profile {
             Profile::Cubic { duration } => {
                 let (g0, gd0, _) = self.motion(t);
-                Segment::Cubic { t0: t, t_len: duration, g0, gd0, g1: target }
+                Segment::Cubic {
+                    t0: t,
+                    t_len: duration,
+                    g0,
+                    gd0,
+                    g1: target,
+                }
             }
             Profile::Piston(l) => {
                 let (p0, v0, _) = self.piston(t);
@@ -197,7 +227,11 @@ impl LegActuator {
                     }
                     None => (t, p0),
                 };
-                Segment::Piston { phases, t_end, p_end }
+                Segment::Piston {
+                    phases,
+                    t_end,
+                    p_end,
+                }
             }
         };
     }
@@ -205,14 +239,22 @@ impl LegActuator {
     /// Piston length, speed, acceleration at `t` (piston profile only; zero otherwise).
     fn piston(&self, t: f64) -> (f64, f64, f64) {
         match &self.segment {
-            Segment::Piston { phases, t_end, p_end } => {
+            Segment::Piston {
+                phases,
+                t_end,
+                p_end,
+            } => {
                 if t >= *t_end {
                     return (*p_end, 0.0, 0.0);
                 }
                 match phases.iter().rev().find(|ph| ph.t <= t).or(phases.first()) {
                     Some(ph) => {
                         let dt = t - ph.t;
-                        (ph.p + ph.v * dt + 0.5 * ph.a * dt * dt, ph.v + ph.a * dt, ph.a)
+                        (
+                            ph.p + ph.v * dt + 0.5 * ph.a * dt * dt,
+                            ph.v + ph.a * dt,
+                            ph.a,
+                        )
                     }
                     None => (*p_end, 0.0, 0.0),
                 }
@@ -224,7 +266,16 @@ impl LegActuator {
     /// Leg opening angle γ (rad), γ̇ (rad/s), γ̈ (rad/s²) at time `t`.
     pub fn motion(&self, t: f64) -> (f64, f64, f64) {
         match (&self.segment, &self.config.profile) {
-            (Segment::Cubic { t0, t_len, g0, gd0, g1 }, _) => cubic(t - t0, *t_len, *g0, *gd0, *g1),
+            (
+                Segment::Cubic {
+                    t0,
+                    t_len,
+                    g0,
+                    gd0,
+                    g1,
+                },
+                _,
+            ) => cubic(t - t0, *t_len, *g0, *gd0, *g1),
             (Segment::Piston { .. }, Profile::Piston(l)) => {
                 let (p, pd, pdd) = self.piston(t);
                 l.leg_motion(p, pd, pdd)
@@ -297,14 +348,29 @@ fn time_optimal_move(t0: f64, p0: f64, v0: f64, p1: f64, v_max: f64, acc: f64) -
     let d_acc = (u_top * u_top - u0 * u0) / (2.0 * acc);
     let d_dec = u_top * u_top / (2.0 * acc);
     let d_cruise = (d.abs() - d_acc - d_dec).max(0.0);
-    phases.push(Phase { t, p, v: s * u0, a: s * acc });
+    phases.push(Phase {
+        t,
+        p,
+        v: s * u0,
+        a: s * acc,
+    });
     t += t_acc;
     p += s * d_acc;
     if d_cruise > 0.0 {
-        phases.push(Phase { t, p, v: s * u_top, a: 0.0 });
+        phases.push(Phase {
+            t,
+            p,
+            v: s * u_top,
+            a: 0.0,
+        });
         t += d_cruise / u_top;
         p += s * d_cruise;
     }
-    phases.push(Phase { t, p, v: s * u_top, a: -s * acc });
+    phases.push(Phase {
+        t,
+        p,
+        v: s * u_top,
+        a: -s * acc,
+    });
     phases
 }

@@ -96,8 +96,17 @@ pub struct Controller {
 impl Controller {
     /// A controller (inactive) for a rover whose legs open with turn sign `sigma`.
     pub fn new(cfg: ControllerConfig, sigma: f64) -> Self {
-        let w = Window { open: 0.0, close: 0.0, is_open: false };
-        Self { cfg, sigma, windows: [w; 4], active: false }
+        let w = Window {
+            open: 0.0,
+            close: 0.0,
+            is_open: false,
+        };
+        Self {
+            cfg,
+            sigma,
+            windows: [w; 4],
+            active: false,
+        }
     }
 
     /// Settings.
@@ -140,7 +149,11 @@ impl Controller {
             let open = base + k * TAU;
             let close = open + r;
             let is_open = u >= open && u < close && r > 0.0;
-            self.windows[j] = Window { open, close, is_open };
+            self.windows[j] = Window {
+                open,
+                close,
+                is_open,
+            };
         }
         self.active = true;
         self.commands()

@@ -16,7 +16,11 @@ fn closed_legs_lie_inside_the_rim_and_balance_at_b() {
             if name == "A" || name == "B" {
                 for j in 0..4 {
                     let r = g.leg_com_chassis(j, 0.0).norm();
-                    assert!(r < g.rw, "{name} leg {j}: |r_C| = {r} outside Rw = {}", g.rw);
+                    assert!(
+                        r < g.rw,
+                        "{name} leg {j}: |r_C| = {r} outside Rw = {}",
+                        g.rw
+                    );
                 }
             }
             let com = g.com_chassis(&[0.0; 4]);
@@ -60,7 +64,11 @@ fn velocities_and_accelerations_match_finite_differences() {
     let th = |t: f64| (0.3 + 1.1 * t + 0.4 * t * t, 1.1 + 0.8 * t, 0.8);
     let ga = |j: usize, t: f64| {
         let w = 1.0 + j as f64;
-        (0.5 + 0.4 * (w * t).sin(), 0.4 * w * (w * t).cos(), -0.4 * w * w * (w * t).sin())
+        (
+            0.5 + 0.4 * (w * t).sin(),
+            0.4 * w * (w * t).cos(),
+            -0.4 * w * w * (w * t).sin(),
+        )
     };
     let motion = |t: f64| {
         let mut m = LegMotion::default();

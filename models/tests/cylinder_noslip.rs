@@ -71,7 +71,10 @@ fn jacobians(g: &Geometry, q: &[C; 5]) -> [[V2; 5]; 5] {
 }
 
 fn masses(g: &Geometry) -> ([f64; 5], [f64; 5]) {
-    ([g.m, g.ml, g.ml, g.ml, g.ml], [g.izb, g.izc, g.izc, g.izc, g.izc])
+    (
+        [g.m, g.ml, g.ml, g.ml, g.ml],
+        [g.izb, g.izc, g.izc, g.izc, g.izc],
+    )
 }
 
 /// Angular-velocity Jacobian of body i w.r.t. q_k.
@@ -101,7 +104,11 @@ fn potential(g: &Geometry, s: &Surface, q: &[C; 5]) -> C {
     let gr = s.gravity();
     let gv = V2(c(gr[0]), c(gr[1]));
     let (m, _) = masses(g);
-    positions(g, q).iter().zip(m).map(|(p, mi)| -p.dot(gv) * mi).sum()
+    positions(g, q)
+        .iter()
+        .zip(m)
+        .map(|(p, mi)| -p.dot(gv) * mi)
+        .sum()
 }
 
 fn shift(q: &[f64; 5], dir: &[f64; 5]) -> [C; 5] {
@@ -111,8 +118,20 @@ fn shift(q: &[f64; 5], dir: &[f64; 5]) -> [C; 5] {
 /// θ̈ from the Lagrange equation of θ (see module docs).
 fn lagrange_theta_ddot(model: &NoSlip, theta: f64, omega: f64, legs: &LegMotion) -> f64 {
     let g = &model.geom;
-    let q = [theta, legs.gamma[0], legs.gamma[1], legs.gamma[2], legs.gamma[3]];
-    let qd = [omega, legs.gamma_dot[0], legs.gamma_dot[1], legs.gamma_dot[2], legs.gamma_dot[3]];
+    let q = [
+        theta,
+        legs.gamma[0],
+        legs.gamma[1],
+        legs.gamma[2],
+        legs.gamma[3],
+    ];
+    let qd = [
+        omega,
+        legs.gamma_dot[0],
+        legs.gamma_dot[1],
+        legs.gamma_dot[2],
+        legs.gamma_dot[3],
+    ];
     let qdd_legs = legs.gamma_ddot;
     let qc = shift(&q, &[0.0; 5]);
     let mm = mass_matrix(g, &qc);
@@ -157,7 +176,10 @@ fn lagrange_theta_ddot(model: &NoSlip, theta: f64, omega: f64, legs: &LegMotion)
 struct Lcg(u64);
 impl Lcg {
     fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
         (self.0 >> 11) as f64 / (1u64 << 53) as f64
     }
     fn range(&mut self, a: f64, b: f64) -> f64 {
@@ -166,8 +188,16 @@ impl Lcg {
 }
 
 fn model(rover: &str, hand: Hand, crr: f64, beta: f64) -> NoSlip {
-    let surface = Surface { g: 9.81, crr, mu_s: 0.5, beta };
-    NoSlip::new(Geometry::new(&Rover::builtin(rover).unwrap(), hand), surface)
+    let surface = Surface {
+        g: 9.81,
+        crr,
+        mu_s: 0.5,
+        beta,
+    };
+    NoSlip::new(
+        Geometry::new(&Rover::builtin(rover).unwrap(), hand),
+        surface,
+    )
 }
 
 #[test]
@@ -222,7 +252,9 @@ fn closed_legs_reduce_to_rolling_disk_about_the_contact_point() {
             for theta in [0.0, 0.4, 2.0] {
                 let d = m.dynamics(theta, omega, &LegMotion::default());
                 let sign = (omega / m.theta_dot_trigger).tanh();
-                let expect = -g.total_mass() * s.g * g.rw * (s.beta.sin() + s.crr * sign * s.beta.cos()) / i_p;
+                let expect =
+                    -g.total_mass() * s.g * g.rw * (s.beta.sin() + s.crr * sign * s.beta.cos())
+                        / i_p;
                 assert!((d.theta_ddot - expect).abs() < 1e-12 * expect.abs().max(1.0));
                 // Normal force: weight component plus the centripetal part is zero (balanced).
                 assert!((d.f_n - g.total_mass() * s.g * s.beta.cos()).abs() < 1e-9);
@@ -247,7 +279,8 @@ fn an_opening_leg_ahead_of_the_contact_drives_rolling_forward() {
             .unwrap();
         legs.gamma[j] = 0.6;
         let d = m.dynamics(theta, 0.0, &legs);
-        let com_x = g.leg_state(j, theta, 0.0, &legs).r.x - g.leg_state(j, theta, 0.0, &LegMotion::default()).r.x;
+        let com_x = g.leg_state(j, theta, 0.0, &legs).r.x
+            - g.leg_state(j, theta, 0.0, &LegMotion::default()).r.x;
         assert_eq!(d.theta_ddot > 0.0, com_x > 0.0, "theta {theta}");
     }
 }

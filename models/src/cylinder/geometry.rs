@@ -185,7 +185,11 @@ impl Geometry {
         let mirror = Matrix2::new(-1.0, 0.0, 0.0, 1.0);
         for j in 0..4 {
             let q = rot(j as f64 * std::f64::consts::FRAC_PI_2);
-            let (hj, aj, pj) = (q * h, q * arm0, phi00 + j as f64 * std::f64::consts::FRAC_PI_2);
+            let (hj, aj, pj) = (
+                q * h,
+                q * arm0,
+                phi00 + j as f64 * std::f64::consts::FRAC_PI_2,
+            );
             match hand {
                 Hand::Right => (hinge[j], arm[j], phi0[j]) = (hj, aj, pj),
                 // Reflection x → −x maps a frame angle φ to π − φ; leg j of the mirror image is
@@ -227,7 +231,10 @@ impl Geometry {
     pub fn leg_com_chassis_rates(&self, j: usize, g: f64, gd: f64, gdd: f64) -> (Vec2, Vec2) {
         let d = rot(self.sigma * g) * self.arm[j];
         let jd = perp(&d);
-        (jd * (self.sigma * gd), jd * (self.sigma * gdd) - d * (gd * gd))
+        (
+            jd * (self.sigma * gd),
+            jd * (self.sigma * gdd) - d * (gd * gd),
+        )
     }
 
     /// Kinematic state of leg j relative to B in the ground frame for chassis angle `theta`

@@ -100,15 +100,15 @@ pub struct CylinderConfig {
 /// The controller setting chosen once for all five prototype cases (paper §4; see
 /// `tests/cylinder_cases.rs`): leg 1 opens at u = θ_O1, each leg stays open over a range R.
 pub const PROTOTYPE_CONTROLLER: ControllerConfig = ControllerConfig {
-    open_angle: -1.2,
-    range: 0.9,
+    open_angle: -2.0,
+    range: 1.25,
     dynamic: false,
     omega_limit: 4.0 * std::f64::consts::PI,
     direction: 1.0,
 };
 
 /// Opening angle of the prototype's legs (rad) with the piston linkage.
-pub const PROTOTYPE_OPENING: f64 = 1.0;
+pub const PROTOTYPE_OPENING: f64 = 1.4;
 
 impl CylinderConfig {
     /// A prototype run: leg design `leg` (`A`, `B`, `C`) on a built-in surface (`surface1`,
@@ -142,7 +142,12 @@ impl CylinderConfig {
         self.actuator.validate()?;
         self.controller.validate()?;
         self.monitor.validate()?;
-        for (name, v) in [("t0", self.t0), ("theta0", self.theta0), ("omega0", self.omega0), ("x0", self.x0)] {
+        for (name, v) in [
+            ("t0", self.t0),
+            ("theta0", self.theta0),
+            ("omega0", self.omega0),
+            ("x0", self.x0),
+        ] {
             check(name, v, Rule::Finite)?;
         }
         Ok(())

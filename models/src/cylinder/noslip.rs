@@ -146,9 +146,7 @@ impl NoSlip {
         let g = &self.geom;
         let grav = Vec2::from(self.surface.gravity());
         let p_b = g.b_position(self.x_offset, theta);
-        let sum_r: Vec2 = (0..4)
-            .map(|j| g.leg_state(j, theta, 0.0, legs).r)
-            .sum();
+        let sum_r: Vec2 = (0..4).map(|j| g.leg_state(j, theta, 0.0, legs).r).sum();
         -g.total_mass() * grav.dot(&p_b) - g.ml * grav.dot(&sum_r)
     }
 }

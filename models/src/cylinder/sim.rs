@@ -140,10 +140,14 @@ impl<const N: usize, M: RoverModel<N>> EventFunctions<N> for Watch<'_, M> {
 
     fn eval(&self, t: f64, y: &SVector<f64, N>, g: &mut [f64]) {
         let (theta, omega, _) = self.model.theta_omega_x(y);
-        self.controller.event_values(theta, &mut g[..Controller::EVENTS]);
+        self.controller
+            .event_values(theta, &mut g[..Controller::EVENTS]);
         let legs = leg_motion(self.actuators, t);
         let (f_n, f_fr) = self.model.ground_forces(t, y, &legs);
-        let (u, du) = (self.controller.progress(theta), self.controller.progress(omega));
+        let (u, du) = (
+            self.controller.progress(theta),
+            self.controller.progress(omega),
+        );
         let g_mon = &mut g[Controller::EVENTS..];
         self.monitors
             .event_values(u, du, theta, f_n, f_fr, self.mu_s, g_mon);
@@ -160,7 +164,10 @@ impl<const N: usize, M: RoverModel<N>> EventFunctions<N> for Watch<'_, M> {
 
 /// One formulation with everything that drives it (generic over the state size).
 #[derive(Clone, Debug, Serialize, Deserialize)]
-#[serde(bound(serialize = "M: Serialize", deserialize = "M: serde::de::DeserializeOwned"))]
+#[serde(bound(
+    serialize = "M: Serialize",
+    deserialize = "M: serde::de::DeserializeOwned"
+))]
 pub struct Runner<M, const N: usize> {
     model: M,
     stepper: Stepper<N>,
@@ -236,6 +243,7 @@ impl<const N: usize, M: RoverModel<N>> Runner<M, N> {
             self.monitors.on_leg_opened(j, t, theta);
         }
         self.stepper.restart();
+        self.check_slip_now();
     }
 
     /// Starts or stops the built-in controller (ignored in `Inputs` mode).
@@ -257,6 +265,17 @@ impl<const N: usize, M: RoverModel<N>> Runner<M, N> {
             .watch_progress(on, self.controller.progress(theta), t);
         for (j, o) in open.iter().enumerate() {
             self.command_leg(j, if *o { 1.0 } else { 0.0 });
+        }
+    }
+
+    /// Latches slip if the no-slip condition fails right now: the leg accelerations (and so the
+    /// contact forces) jump when a profile switches, which no event function can see coming.
+    fn check_slip_now(&mut self) {
+        let (t, y) = self.stepper.state();
+        let legs = leg_motion(&self.actuators, t);
+        let (f_n, f_fr) = self.model.ground_forces(t, y, &legs);
+        if Monitors::slip_ratio(f_n, f_fr, self.surface.mu_s) >= 1.0 {
+            self.monitors.slip.raise(t);
         }
     }
 
@@ -285,7 +304,10 @@ impl<const N: usize, M: RoverModel<N>> Runner<M, N> {
                 }
             }
             let stop = {
-                let mut sys = Driven { model: &self.model, actuators: &self.actuators };
+                let mut sys = Driven {
+                    model: &self.model,
+                    actuators: &self.actuators,
+                };
                 let watch = Watch {
                     model: &self.model,
                     actuators: &self.actuators,
@@ -301,12 +323,14 @@ impl<const N: usize, M: RoverModel<N>> Runner<M, N> {
                         // a leg profile switched phase (γ̈ jumps) or a stall deadline came
                         self.monitors.check_stall(self.time());
                         self.stepper.restart();
+                        self.check_slip_now();
                     }
                 }
                 Stop::Event { index, t } => {
                     self.events += 1;
                     self.on_event(index, t);
                     self.stepper.restart();
+                    self.check_slip_now();
                 }
             }
         }
