@@ -1,10 +1,272 @@
-//! STUB: `cargo xtask demo` (to be written).
+//! `cargo xtask demo` — the project's main job, end to end, no arguments: package the
+//! cylinder FMU, build `trrex` in release, run the case-4 mission script
+//! (`scripts/cylinder_actuated_rolling.rhai`: leg design B on Surface 1, dynamic-ranges leg
+//! controller written in rhai, actuation 5 s → 15 s, then coasting) on
+//! `target/fmu/trrex_cylinder.fmu`, write `target/demo/results.csv` and `results.svg`, and print
+//! a short mission summary read back from the CSV.
 
-/// Options of `cargo xtask demo`.
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context};
+
+use crate::workspace;
+
+/// Options of `cargo xtask demo` (none: the demo is one fixed mission).
 #[derive(clap::Args)]
 pub struct Args {}
 
+/// The mission script, relative to the workspace root.
+const SCRIPT: &str = "scripts/cylinder_actuated_rolling.rhai";
+/// Simulated time, s (the FMU's default experiment: 30 s at 1 ms steps).
+const STOP_TIME: &str = "30";
+const STEP: &str = "0.001";
+/// Variables written to the CSV and plotted.
+const RECORD: &str = "theta,omega,x,leg[1].gamma,leg[2].gamma,leg[3].gamma,leg[4].gamma,\
+                      F_N,F_fr,slip_ratio,slipping,interference,stalled,energy";
+/// Leg angle (rad) above which a leg counts as open (the legs open to 1.4 rad).
+const LEG_OPEN: f64 = 0.1;
+
 /// Runs `cargo xtask demo`.
 pub fn run(_args: &Args) -> anyhow::Result<()> {
-    anyhow::bail!("cargo xtask demo is not written yet")
+    crate::fmu::run(&Default::default()).context("packaging the FMU")?;
+    let fmu = workspace::fmu_dir().join("trrex_cylinder.fmu");
+    anyhow::ensure!(
+        fmu.exists(),
+        "cargo xtask fmu did not write {}",
+        fmu.display()
+    );
+    let trrex = build_trrex()?;
+
+    let out_dir = workspace::target().join("demo");
+    std::fs::create_dir_all(&out_dir)?;
+    let csv = out_dir.join("results.csv");
+    let svg = out_dir.join("results.svg");
+    eprintln!("demo: running {SCRIPT} on {}", fmu.display());
+    let status = std::process::Command::new(&trrex)
+        .current_dir(workspace::root())
+        .arg("run")
+        .arg(SCRIPT)
+        .arg("--fmu")
+        .arg(&fmu)
+        .args(["--stop-time", STOP_TIME, "--step", STEP, "--record", RECORD])
+        .arg("--out")
+        .arg(&csv)
+        .arg("--plot")
+        .arg(&svg)
+        .status()
+        .with_context(|| format!("cannot start {}", trrex.display()))?;
+    if !status.success() {
+        bail!(
+            "the demo mission failed ({status}); results so far: {}",
+            csv.display()
+        );
+    }
+    let summary = Summary::from_csv(&csv)?;
+    println!("{summary}");
+    println!("results: {}\nplot:    {}", csv.display(), svg.display());
+    Ok(())
+}
+
+/// `cargo build --release -p trrex`; returns the binary.
+fn build_trrex() -> anyhow::Result<PathBuf> {
+    workspace::run(workspace::cargo().args([
+        "build",
+        "--release",
+        "-p",
+        "trrex",
+        "--bin",
+        "trrex",
+    ]))?;
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(workspace::target);
+    let bin = target.join("release").join("trrex");
+    anyhow::ensure!(
+        bin.exists(),
+        "cargo built trrex but {} is missing",
+        bin.display()
+    );
+    Ok(bin)
+}
+
+/// What the mission achieved, from its CSV.
+#[derive(Debug, PartialEq)]
+struct Summary {
+    /// Simulated time, s.
+    duration: f64,
+    /// Travel of the chassis centre, m.
+    distance: f64,
+    /// Peak ground speed, m/s (from the travel x).
+    peak_speed: f64,
+    /// Peak chassis rate, rad/s.
+    peak_omega: f64,
+    /// Leg openings, and the first legs in order.
+    openings: Vec<usize>,
+    /// Travel after the last leg closed, m.
+    coasted: f64,
+    interference: bool,
+    slipping: bool,
+    stalled: bool,
+    /// Largest |F_fr| / (mu_s |F_N|).
+    worst_slip_ratio: f64,
+}
+
+impl Summary {
+    fn from_csv(path: &Path) -> anyhow::Result<Self> {
+        let text =
+            std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+        let table = Table::parse(&text).with_context(|| format!("in {}", path.display()))?;
+        Self::from_table(&table)
+    }
+
+    fn from_table(t: &Table) -> anyhow::Result<Self> {
+        let time = t.col("time")?;
+        let x = t.col("x")?;
+        let omega = t.col("omega")?;
+        let legs = (1..=4)
+            .map(|j| t.col(&format!("leg[{j}].gamma")))
+            .collect::<anyhow::Result<Vec<_>>>()?;
+        anyhow::ensure!(time.len() >= 2, "fewer than two rows");
+        let mut openings = Vec::new();
+        let mut last_open = 0;
+        for k in 1..time.len() {
+            for (j, g) in legs.iter().enumerate() {
+                if g[k - 1] < LEG_OPEN && g[k] >= LEG_OPEN {
+                    openings.push(j + 1);
+                }
+                if g[k] >= LEG_OPEN {
+                    last_open = k;
+                }
+            }
+        }
+        let peak_speed = (1..time.len())
+            .map(|k| (x[k] - x[k - 1]) / (time[k] - time[k - 1]))
+            .fold(0.0, |m: f64, v| m.max(v.abs()));
+        let any =
+            |name: &str| -> anyhow::Result<bool> { Ok(t.col(name)?.iter().any(|&v| v != 0.0)) };
+        let n = time.len() - 1;
+        Ok(Self {
+            duration: time[n] - time[0],
+            distance: x[n] - x[0],
+            peak_speed,
+            peak_omega: omega.iter().fold(0.0, |m: f64, v| m.max(v.abs())),
+            coasted: x[n] - x[last_open],
+            openings,
+            interference: any("interference")?,
+            slipping: any("slipping")?,
+            stalled: any("stalled")?,
+            worst_slip_ratio: t.col("slip_ratio")?.iter().fold(0.0, |m: f64, &v| m.max(v)),
+        })
+    }
+}
+
+impl std::fmt::Display for Summary {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let flag = |b: bool| if b { "YES" } else { "no" };
+        let first: Vec<String> = self
+            .openings
+            .iter()
+            .take(12)
+            .map(|j| j.to_string())
+            .collect();
+        writeln!(f, "mission summary ({:.1} s simulated)", self.duration)?;
+        writeln!(f, "  distance rolled      {:.2} m", self.distance)?;
+        writeln!(
+            f,
+            "  peak speed           {:.3} m/s ({:.0} deg/s)",
+            self.peak_speed,
+            self.peak_omega.to_degrees()
+        )?;
+        writeln!(
+            f,
+            "  legs actuated        {} openings, order {}{}",
+            self.openings.len(),
+            first.join(" "),
+            if self.openings.len() > 12 { " ..." } else { "" }
+        )?;
+        writeln!(f, "  coasted after legs closed  {:.2} m", self.coasted)?;
+        writeln!(
+            f,
+            "  ground interference  {}   slip  {} (worst ratio {:.2})   stall  {}",
+            flag(self.interference),
+            flag(self.slipping),
+            self.worst_slip_ratio,
+            flag(self.stalled)
+        )
+    }
+}
+
+/// A numeric CSV as `trrex` writes it (quoted header, numbers; Booleans as 0/1).
+struct Table {
+    names: Vec<String>,
+    columns: Vec<Vec<f64>>,
+}
+
+impl Table {
+    fn parse(text: &str) -> anyhow::Result<Self> {
+        let mut lines = text.lines();
+        let header = lines.next().context("empty CSV")?;
+        let names: Vec<String> = header
+            .split(',')
+            .map(|h| h.trim().trim_matches('"').to_owned())
+            .collect();
+        let mut columns = vec![Vec::new(); names.len()];
+        for (i, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+            let cells: Vec<&str> = line.split(',').collect();
+            anyhow::ensure!(
+                cells.len() == names.len(),
+                "row {} has {} cells",
+                i + 1,
+                cells.len()
+            );
+            for (c, cell) in columns.iter_mut().zip(cells) {
+                c.push(
+                    cell.trim()
+                        .parse()
+                        .with_context(|| format!("row {}: '{cell}' is not a number", i + 1))?,
+                );
+            }
+        }
+        Ok(Self { names, columns })
+    }
+
+    fn col(&self, name: &str) -> anyhow::Result<&[f64]> {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .map(|i| self.columns[i].as_slice())
+            .with_context(|| format!("no column '{name}' in the results"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn summary_reads_distance_openings_and_flags() {
+        let csv = "\"time\",\"x\",\"omega\",\"leg[1].gamma\",\"leg[2].gamma\",\"leg[3].gamma\",\
+                   \"leg[4].gamma\",\"slip_ratio\",\"slipping\",\"interference\",\"stalled\"\n\
+                   0,0,0,0,0,0,0,0,0,0,0\n\
+                   1,0.5,1,0,0,0,1,0.1,0,0,0\n\
+                   2,1.5,2,0,0,1,0,0.3,0,1,0\n\
+                   3,2.0,1,0,0,0,0,0.2,0,1,0\n";
+        let s = Summary::from_table(&Table::parse(csv).unwrap()).unwrap();
+        assert_eq!(s.openings, vec![4, 3]);
+        assert_eq!(s.distance, 2.0);
+        assert_eq!(s.peak_speed, 1.0);
+        assert_eq!(s.peak_omega, 2.0);
+        assert_eq!(s.coasted, 0.5, "legs all closed from t = 3 s");
+        assert!(s.interference && !s.slipping && !s.stalled);
+        assert_eq!(s.worst_slip_ratio, 0.3);
+        assert!(s.to_string().contains("ground interference  YES"));
+    }
+
+    #[test]
+    fn malformed_results_are_errors() {
+        assert!(Table::parse("").is_err());
+        assert!(Table::parse("\"time\",\"x\"\n0,abc\n").is_err());
+        let t = Table::parse("\"time\",\"x\"\n0,1\n").unwrap();
+        assert!(t.col("omega").is_err());
+    }
 }
