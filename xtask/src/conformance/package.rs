@@ -195,16 +195,41 @@ pub fn symbol_checks(report: &mut Report, fmu: &Fmu) {
             return Ok("needs no versioned glibc symbol".into());
         };
         let needed = format!("{major}.{minor}");
-        let readme =
-            std::fs::read_to_string(crate::workspace::root().join("README.md")).unwrap_or_default();
-        let stated = readme
-            .lines()
-            .any(|l| l.to_lowercase().contains("glibc") && l.contains(&needed));
-        if !stated {
-            bail!("the .so needs GLIBC_{needed}; README.md does not state `glibc {needed}`");
-        }
-        Ok(format!("needs glibc {needed}, stated in README.md"))
+        let readmes = readme_files();
+        let stated = readmes.iter().find(|p| {
+            std::fs::read_to_string(p).is_ok_and(|text| {
+                text.lines()
+                    .any(|l| l.to_lowercase().contains("glibc") && l.contains(&needed))
+            })
+        });
+        let Some(readme) = stated else {
+            bail!(
+                "the .so needs GLIBC_{needed}; no README (README.md, fmu/**/README.md) states \
+                 `glibc {needed}`"
+            );
+        };
+        let readme = readme
+            .strip_prefix(crate::workspace::root())
+            .unwrap_or(readme)
+            .to_path_buf();
+        Ok(format!(
+            "needs glibc {needed}, stated in {}",
+            readme.display()
+        ))
     });
+}
+
+/// The READMEs users read: the workspace's and those of the FMU crates.
+fn readme_files() -> Vec<std::path::PathBuf> {
+    let root = crate::workspace::root();
+    let mut v = vec![root.join("README.md")];
+    if let Ok(dirs) = std::fs::read_dir(root.join("fmu")) {
+        v.extend(
+            dirs.filter_map(|d| d.ok())
+                .map(|d| d.path().join("README.md")),
+        );
+    }
+    v
 }
 
 #[cfg(test)]

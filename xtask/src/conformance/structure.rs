@@ -96,3 +96,41 @@ pub fn checks(report: &mut Report, model: &Model) {
         ))
     });
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::conformance::model::BaseType;
+
+    fn var(causality: &str, variability: &str, initial: &str) -> Variable {
+        Variable {
+            name: "v".into(),
+            vr: 0,
+            ty: BaseType::Real,
+            causality: causality.into(),
+            variability: variability.into(),
+            initial: initial.into(),
+            start: None,
+            min: None,
+            max: None,
+        }
+    }
+
+    #[test]
+    fn triples_follow_the_standard_table() {
+        assert!(legal_triple(&var("parameter", "fixed", "exact")));
+        assert!(!legal_triple(&var("parameter", "fixed", "calculated")));
+        assert!(!legal_triple(&var("parameter", "continuous", "exact")));
+        assert!(legal_triple(&var("input", "discrete", "")));
+        assert!(!legal_triple(&var("input", "discrete", "exact")));
+        assert!(legal_triple(&var("output", "continuous", "calculated")));
+        assert!(!legal_triple(&var("output", "fixed", "calculated")));
+        assert!(legal_triple(&var(
+            "calculatedParameter",
+            "tunable",
+            "approx"
+        )));
+        assert!(!legal_triple(&var("independent", "discrete", "")));
+        assert!(legal_triple(&var("local", "constant", "exact")));
+    }
+}
