@@ -39,9 +39,9 @@ pub struct Args {
     /// Timed rounds per group (after one warm-up round).
     #[arg(long, default_value_t = 11)]
     pub runs: usize,
-    /// Only groups or cases whose name contains this text.
+    /// Only groups or cases whose name contains one of these texts (repeatable).
     #[arg(long)]
-    pub filter: Option<String>,
+    pub filter: Vec<String>,
     /// Also write the report as CSV to this file.
     #[arg(long)]
     pub csv: Option<std::path::PathBuf>,
@@ -100,7 +100,7 @@ fn rerun_in_release(args: &Args) -> anyhow::Result<()> {
         "--inner",
     ]);
     cmd.args(["--runs", &args.runs.to_string()]);
-    if let Some(f) = &args.filter {
+    for f in &args.filter {
         cmd.args(["--filter", f]);
     }
     if let Some(p) = &args.csv {
@@ -205,15 +205,13 @@ impl Registry {
     pub fn run(&mut self, args: &Args) -> anyhow::Result<Report> {
         let mut report = Report::default();
         for group in &mut self.groups {
-            if let Some(f) = &args.filter {
-                let matches = group.title.contains(f.as_str())
-                    || group.cases.iter().any(|c| c.name.contains(f.as_str()));
-                if !matches {
+            if !args.filter.is_empty() {
+                let hit = |name: &str| args.filter.iter().any(|f| name.contains(f.as_str()));
+                let whole = hit(&group.title);
+                if !whole && !group.cases.iter().any(|c| hit(&c.name)) {
                     continue;
                 }
-                group
-                    .cases
-                    .retain(|c| group.title.contains(f.as_str()) || c.name.contains(f.as_str()));
+                group.cases.retain(|c| whole || hit(&c.name));
             }
             eprintln!("bench: {} ({} rounds)", group.title, args.runs);
             match measure(group, args.runs) {
@@ -602,7 +600,7 @@ mod tests {
         );
         let args = Args {
             runs: 5,
-            filter: None,
+            filter: Vec::new(),
             csv: None,
             check: false,
             inner: true,
@@ -619,20 +617,30 @@ mod tests {
     }
 
     #[test]
-    fn failing_case_is_an_error_naming_it() {
+    fn failing_case_is_a_failed_row_and_the_rest_still_runs() {
+        let ok = || Ok(Extra::new());
         let mut reg = Registry::default();
+        reg.add(
+            Group::new("g", Case::new("base", ok))
+                .case(Case::new("broken", || anyhow::bail!("no model")))
+                .case(Case::new("fine", ok)),
+        );
         reg.add(Group::new(
-            "g",
-            Case::new("broken", || anyhow::bail!("no model")),
+            "h",
+            Case::new("broken base", || anyhow::bail!("none")),
         ));
         let args = Args {
             runs: 1,
-            filter: None,
+            filter: Vec::new(),
             csv: None,
             check: false,
             inner: true,
         };
-        let err = reg.run(&args).err().unwrap();
-        assert!(format!("{err:#}").contains("broken"));
+        let report = reg.run(&args).unwrap();
+        assert_eq!(report.failures(), vec!["broken", "broken base"]);
+        assert!(report.rows[2].failure.is_none());
+        let text = report.to_string();
+        assert!(text.contains("FAILED") && text.contains("benchmark `broken` failed: no model"));
+        assert!(report.csv().contains("no model"));
     }
 }

@@ -1,6 +1,9 @@
 //! Benchmarks of `trrex-models`: the integrators on reference problems, and the cylinder
 //! simulation (case 1) once per formulation.
 //!
+//! Case 1 (paper §4): leg design A, Surface 1, the built-in controller actuating from 5 s to 25 s,
+//! 30 s simulated, for each formulation; targets: no-slip < 2 ms, relaxed < 0.5 s.
+//!
 //! Baseline of both groups: Dopri5 on a harmonic oscillator over the same simulated span and at
 //! the same tolerances as the no-slip simulation. It measures the integrator's own cost per step
 //! on this machine in this run, so the ratios say how much the models add on top.
@@ -8,6 +11,8 @@
 use super::{Case, Extra, Group, Registry};
 use nalgebra::{SVector, Vector2};
 use std::hint::black_box;
+use std::time::Duration;
+use trrex_models::cylinder::{CylinderConfig, Formulation, Simulation};
 use trrex_models::integrate::{
     Counters, Direction, Dopri5, Dopri5Options, EventFunctions, FixedStep, NoEvents, OdeSystem,
     Stop,
@@ -30,6 +35,59 @@ pub fn register(reg: &mut Registry) {
             ))
             .case(Case::new("rk4 oscillator 30 s, h = 1e-4 s", rk4_oscillator)),
     );
+    reg.add(
+        Group::new(
+            "cylinder case 1 (leg A, Surface 1, actuation 5-25 s, 30 s)",
+            baseline(),
+        )
+        .case(
+            Case::new("no-slip", || case1(Formulation::NoSlip, None))
+                .target(Duration::from_millis(2)),
+        )
+        .case(Case::new("no-slip, 1 ms communication steps", || {
+            case1(Formulation::NoSlip, Some(1e-3))
+        }))
+        .case(
+            Case::new("relaxed", || case1(Formulation::Relaxed, None))
+                .target(Duration::from_millis(500)),
+        ),
+    );
+}
+
+/// Paper case 1: leg design A on Surface 1, at rest, the controller actuating from 5 s to 25 s,
+/// 30 s simulated. With `comm_step` the run is cut into communication steps as the FMU master
+/// drives it.
+fn case1(formulation: Formulation, comm_step: Option<f64>) -> anyhow::Result<Extra> {
+    let mut cfg = CylinderConfig::prototype("A", "surface1")?;
+    cfg.formulation = formulation;
+    let mut sim = Simulation::new(cfg)?;
+    let run_to = |sim: &mut Simulation, t: f64| -> anyhow::Result<()> {
+        match comm_step {
+            None => sim.advance_to(t)?,
+            Some(h) => {
+                let t0 = sim.time();
+                let n = ((t - t0) / h).round().max(1.0) as usize;
+                for k in 1..n {
+                    sim.advance_to(t0 + k as f64 * h)?;
+                }
+                sim.advance_to(t)?;
+            }
+        }
+        Ok(())
+    };
+    run_to(&mut sim, 5.0)?;
+    sim.set_actuate(true);
+    run_to(&mut sim, 25.0)?;
+    sim.set_actuate(false);
+    run_to(&mut sim, SPAN)?;
+    let out = sim.outputs();
+    anyhow::ensure!(
+        out.theta.is_finite() && out.theta.abs() > 1.0,
+        "case 1 did not roll: theta = {} rad after 30 s",
+        out.theta
+    );
+    black_box(out);
+    Ok(work(sim.counters()).with("theta_end_rad", (out.theta * 1e3).round() / 1e3))
 }
 
 /// Tolerances of the baseline (those of the no-slip simulation).
