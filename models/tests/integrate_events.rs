@@ -381,3 +381,49 @@ fn event_samples_catch_two_crossings_in_one_step() {
     let exact = (2.0 - (4.0 - 2.0 * G * 0.05f64).sqrt()) / G;
     assert!((t - exact).abs() < 1e-9, "{t} vs {exact}");
 }
+
+/// `x' = 0` before `t_b`, `x' = 1` from `t_b` on (written right-continuously, as actuator phase
+/// tables are): a breakpoint the caller stops at.
+struct Switch {
+    t_b: f64,
+}
+impl OdeSystem<2> for Switch {
+    fn rhs(&mut self, t: f64, _y: &Vector2<f64>, dy: &mut Vector2<f64>) {
+        dy[0] = if t >= self.t_b { 1.0 } else { 0.0 };
+        dy[1] = 0.0;
+    }
+}
+
+fn breakpoint_at_t_end_is_integrated_with_its_left_branch<I: Integrator>(mut ode: I) {
+    let none = Fns::<fn(f64, &Vector2<f64>) -> f64>(vec![]);
+    let mut sys = Switch { t_b: 1.3 };
+    ode.advance_to(&mut sys, &none, 1.3).unwrap();
+    assert_eq!(
+        ode.now().1[0],
+        0.0,
+        "the step ending on the breakpoint saw the next branch"
+    );
+    ode.mode_changed();
+    ode.advance_to(&mut sys, &none, 2.0).unwrap();
+    assert!((ode.now().1[0] - 0.7).abs() < 1e-12, "{}", ode.now().1[0]);
+}
+
+#[test]
+fn breakpoint_at_t_end_dopri5() {
+    let mut ode = dopri(0.0, Vector2::zeros());
+    ode.set_step_size(0.5);
+    breakpoint_at_t_end_is_integrated_with_its_left_branch(ode.clone());
+    // And without creeping up to the breakpoint through rejected steps.
+    let none = Fns::<fn(f64, &Vector2<f64>) -> f64>(vec![]);
+    ode.advance(&mut Switch { t_b: 1.3 }, &none, 1.3).unwrap();
+    assert_eq!(ode.counters().rejected, 0);
+}
+
+#[test]
+fn breakpoint_at_t_end_rk4() {
+    breakpoint_at_t_end_is_integrated_with_its_left_branch(FixedStep::new(
+        0.1,
+        0.0,
+        Vector2::zeros(),
+    ));
+}

@@ -16,10 +16,13 @@
 //! [`super::locate`]; the state is then moved to the event time and the FSAL derivative dropped.
 //!
 //! `advance` never evaluates the right-hand side beyond `t_end`: the last step is shortened to end
-//! on `t_end` and the state time is then set to `t_end` itself (bit-exact), not to `t + h`.
+//! on `t_end` and the state time is then set to `t_end` itself (bit-exact), not to `t + h`. The
+//! end-point stages of that last step are evaluated one ulp before `t_end` (the left limit), so a
+//! system with a breakpoint at `t_end` (a leg profile switching phase) is integrated with its
+//! branch before the switch; the caller then changes branch and calls [`Dopri5::restart`].
 
 use super::locate::{self, Path};
-use super::{Counters, EventFunctions, IntegrationError, OdeSystem, Stop};
+use super::{left_limit, Counters, EventFunctions, IntegrationError, OdeSystem, Stop};
 use nalgebra::SVector;
 
 /// Tolerances and step limits.
@@ -322,7 +325,8 @@ impl<const N: usize> Dopri5<N> {
                     IntegrationError::StepUnderflow { t: self.t, h }
                 });
             }
-            let trial = self.trial(sys, &k1, h);
+            let t_stage_end = if last { left_limit(t_end) } else { self.t + h };
+            let trial = self.trial(sys, &k1, h, t_stage_end);
             if !trial.err.is_finite() {
                 non_finite += 1;
                 self.counters.rejected += 1;
@@ -412,9 +416,16 @@ impl<const N: usize> Dopri5<N> {
         }
     }
 
-    /// One trial step of size `h` from the current point; `err` is NaN if anything was
+    /// One trial step of size `h` from the current point, the end-point stages evaluated at
+    /// `t_stage_end` (`t + h`, or the left limit of `t_end`); `err` is NaN if anything was
     /// non-finite.
-    fn trial<S: OdeSystem<N>>(&mut self, sys: &mut S, k1: &SVector<f64, N>, h: f64) -> Trial<N> {
+    fn trial<S: OdeSystem<N>>(
+        &mut self,
+        sys: &mut S,
+        k1: &SVector<f64, N>,
+        h: f64,
+        t_stage_end: f64,
+    ) -> Trial<N> {
         let (t, y) = (self.t, self.y);
         let mut f = |tt: f64, yy: SVector<f64, N>| {
             let mut k = SVector::zeros();
@@ -429,11 +440,11 @@ impl<const N: usize> Dopri5<N> {
             y + (*k1 * A51 + k2 * A52 + k3 * A53 + k4 * A54) * h,
         );
         let k6 = f(
-            t + h,
+            t_stage_end,
             y + (*k1 * A61 + k2 * A62 + k3 * A63 + k4 * A64 + k5 * A65) * h,
         );
         let y_new = y + (*k1 * A71 + k3 * A73 + k4 * A74 + k5 * A75 + k6 * A76) * h;
-        let k7 = f(t + h, y_new);
+        let k7 = f(t_stage_end, y_new);
         self.counters.rhs_evals += 6;
         let e = (*k1 * E1 + k3 * E3 + k4 * E4 + k5 * E5 + k6 * E6 + k7 * E7) * h;
         let err = self.error_norm(&e, &y, &y_new, &k7);
@@ -503,7 +514,13 @@ impl<const N: usize> Dopri5<N> {
         h = h.min(self.opts.h_max).min(span);
         let y1 = self.y + *f0 * h;
         let mut f1 = SVector::zeros();
-        sys.rhs(self.t + h, &y1, &mut f1);
+        // Probe inside the span: at its end the system may already be on its next branch.
+        let t_probe = if h >= span {
+            left_limit(self.t + span)
+        } else {
+            self.t + h
+        };
+        sys.rhs(t_probe, &y1, &mut f1);
         self.counters.rhs_evals += 1;
         let mut der2 = 0.0;
         for i in 0..N {

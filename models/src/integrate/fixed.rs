@@ -13,13 +13,15 @@
 //! allow larger steps only by smearing those modes out.
 //!
 //! `advance` divides `[t, t_end]` into `n = ⌈(t_end - t)/h⌉` equal steps (each ≤ `h`), so no tiny
-//! last step appears and the state time lands on `t_end` exactly. Events are located by
+//! last step appears and the state time lands on `t_end` exactly; the last `k4` is evaluated one
+//! ulp before `t_end` (its left limit), as in [`super::Dopri5`], so a branch switch of the system at
+//! `t_end` is not seen inside the step that ends there. Events are located by
 //! *re-stepping*: the solution at `t_left + τ` is the RK4 step of length `τ` from the step's left
 //! point (reusing `k1`), so a located event state is itself an RK4 solution and restarting from it
 //! is consistent with the trajectory the integrator follows.
 
 use super::locate::{self, Path};
-use super::{Counters, EventFunctions, IntegrationError, OdeSystem, Stop};
+use super::{left_limit, Counters, EventFunctions, IntegrationError, OdeSystem, Stop};
 use nalgebra::SVector;
 
 /// Default absolute time tolerance on located events (s).
@@ -40,13 +42,13 @@ pub struct FixedStep<const N: usize> {
     counters: Counters,
 }
 
-/// One RK4 step of length `h` from `(t, y)` with `k1 = f(t, y)` given; counts 3 evaluations.
+/// One RK4 step of length `h` from `(t, y)` with `k1 = f(t, y)` given, `k4` evaluated at
+/// `t_k4` (`t + h`, or the left limit of the advance's end); counts 3 evaluations.
 fn rk4_step<const N: usize, S: OdeSystem<N>>(
     sys: &mut S,
-    t: f64,
-    y: &SVector<f64, N>,
-    k1: &SVector<f64, N>,
+    (t, y, k1): (f64, &SVector<f64, N>, &SVector<f64, N>),
     h: f64,
+    t_k4: f64,
     rhs_evals: &mut u64,
 ) -> SVector<f64, N> {
     let mut k2 = SVector::zeros();
@@ -55,7 +57,7 @@ fn rk4_step<const N: usize, S: OdeSystem<N>>(
     let half = 0.5 * h;
     sys.rhs(t + half, &(y + k1 * half), &mut k2);
     sys.rhs(t + half, &(y + k2 * half), &mut k3);
-    sys.rhs(t + h, &(y + k3 * h), &mut k4);
+    sys.rhs(t_k4, &(y + k3 * h), &mut k4);
     *rhs_evals += 3;
     y + (k1 + (k2 + k3) * 2.0 + k4) * (h / 6.0)
 }
@@ -63,6 +65,8 @@ fn rk4_step<const N: usize, S: OdeSystem<N>>(
 /// The solution inside one step by re-stepping from its left point.
 struct ReStep<'a, const N: usize, S> {
     sys: &'a mut S,
+    /// End of the current `advance` (s): a re-step ending there evaluates `k4` at its left limit.
+    t_end: f64,
     t0: f64,
     y0: SVector<f64, N>,
     k1: SVector<f64, N>,
@@ -72,14 +76,9 @@ struct ReStep<'a, const N: usize, S> {
 impl<const N: usize, S: OdeSystem<N>> Path<N> for ReStep<'_, N, S> {
     fn at(&mut self, t: f64) -> SVector<f64, N> {
         let tau = t - self.t0;
-        rk4_step(
-            self.sys,
-            self.t0,
-            &self.y0,
-            &self.k1,
-            tau,
-            &mut self.rhs_evals,
-        )
+        let t_k4 = if t == self.t_end { left_limit(t) } else { t };
+        let start = (self.t0, &self.y0, &self.k1);
+        rk4_step(self.sys, start, tau, t_k4, &mut self.rhs_evals)
     }
 }
 
@@ -158,6 +157,7 @@ impl<const N: usize> FixedStep<N> {
             self.counters.rhs_evals += 1;
             let mut path = ReStep {
                 sys: &mut *sys,
+                t_end,
                 t0: self.t,
                 y0: self.y,
                 k1,

@@ -89,6 +89,22 @@ pub enum IntegrationError {
     BadInput(String),
 }
 
+/// The largest `f64` below `t`: the time at which a step that ends on `t_end` evaluates its
+/// end-point stages. A system that switches branch at `t_end` (a breakpoint written the usual
+/// right-continuous way, `if t >= t_b`) is then integrated up to `t_end` with the branch that
+/// holds before it (its left limit), instead of seeing the next branch at the last stage, which
+/// would make the error estimate reject the step again and again while creeping up to `t_end`.
+/// For a system that is continuous at `t_end` the difference is one ulp of time.
+pub(crate) fn left_limit(t: f64) -> f64 {
+    if t > 0.0 {
+        f64::from_bits(t.to_bits() - 1)
+    } else if t < 0.0 {
+        f64::from_bits(t.to_bits() + 1)
+    } else {
+        -f64::from_bits(1)
+    }
+}
+
 /// Work counters, for benchmarks and diagnostics.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct Counters {
