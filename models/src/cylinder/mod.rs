@@ -10,7 +10,7 @@
 //!   events inside), inputs (`set_leg_command`, `set_actuate`), `outputs()`, `counters()`.
 //!   `Clone + Serialize + Deserialize`: a clone is a bit-exact snapshot (FMU get/set state).
 //!
-//! Submodules (to be written by the physics helpers):
+//! Submodules:
 //! - `geometry` — frames, hinge and leg kinematics, system centre of mass.
 //! - `noslip` — the one-DOF Newton–Euler model (eq. 1-10 of the paper).
 //! - `relaxed` — the 15-DOF constraint-relaxation model.
@@ -98,7 +98,12 @@ pub struct CylinderConfig {
 }
 
 /// The controller setting chosen once for all five prototype cases (paper §4; see
-/// `tests/cylinder_cases.rs`): leg 1 opens at u = θ_O1, each leg stays open over a range R.
+/// `tests/cylinder_cases.rs`). Leg 1 opens at θ_O1 = −2.0 rad (+2πk), the others a quarter turn
+/// apart (leg 4 at −0.43 rad, so leg 4 is the one that opens when actuation starts at θ = 0),
+/// each staying open over R = 1.25 rad (72°) at rest; with dynamic ranges the range shrinks to
+/// zero at Ω_L = 4π rad/s (paper case 4). Chosen from a sweep of θ_O1 × R × opening angle over
+/// all five cases at once: the region that passes is wide (θ_O1 from −2.2 to −1.6 rad, R from
+/// 1.1 to 1.5 rad at this opening); this point lies inside it. No physical parameter was tuned.
 pub const PROTOTYPE_CONTROLLER: ControllerConfig = ControllerConfig {
     open_angle: -2.0,
     range: 1.25,
@@ -107,10 +112,49 @@ pub const PROTOTYPE_CONTROLLER: ControllerConfig = ControllerConfig {
     direction: 1.0,
 };
 
-/// Opening angle of the prototype's legs (rad) with the piston linkage.
+/// Opening angle of the prototype's legs (rad, 80°) with the piston linkage (64 mm stroke).
 pub const PROTOTYPE_OPENING: f64 = 1.4;
 
+/// The one separate setting used for the dissertation's §3.3 design candidates (which the
+/// dissertation simulated with the rest-to-rest cubic and its own, unstated, settings): cubic leg
+/// profile over [`CANDIDATE_ACTUATION_TIME`], opening [`CANDIDATE_OPENING`], dynamic ranges
+/// with Ω_L = 4 rad/s (static ranges let candidate 1 on easy terrain build up speed until it
+/// rolls over a leg, the difficulty the dissertation describes for low-resistance terrain),
+/// leg 4 opening at θ = −0.43 rad with a range of 1.6 rad. Chosen from a sweep over the six
+/// candidate runs together, like [`PROTOTYPE_CONTROLLER`].
+pub const CANDIDATE_CONTROLLER: ControllerConfig = ControllerConfig {
+    open_angle: -2.0,
+    range: 1.6,
+    dynamic: true,
+    omega_limit: 4.0,
+    direction: 1.0,
+};
+
+/// Rest-to-rest actuation time of the candidates' cubic leg profile (s).
+pub const CANDIDATE_ACTUATION_TIME: f64 = 0.9;
+
+/// Opening angle of the candidates' legs (rad, 74.5°).
+pub const CANDIDATE_OPENING: f64 = 1.3;
+
 impl CylinderConfig {
+    /// A §3.3 design-candidate run: built-in rover `candidate1`…`candidate3` on a built-in
+    /// surface (`earth_easy`, `earth_sand`, `earth_moderate_3deg`, `mars_sand`), cubic leg
+    /// profile and the [`CANDIDATE_CONTROLLER`] (dynamic ranges), no-slip, at rest at θ = 0.
+    pub fn candidate(rover: &str, surface: &str) -> Result<Self, ParamError> {
+        let mut c = Self::prototype("A", "surface1")?;
+        c.rover = Rover::builtin(rover)?;
+        c.surface = Surface::builtin(surface)?;
+        c.actuator = ActuatorConfig {
+            profile: Profile::Cubic {
+                duration: CANDIDATE_ACTUATION_TIME,
+            },
+            opening_angle: CANDIDATE_OPENING,
+        };
+        c.controller_mode = ControllerMode::DynamicRanges;
+        c.controller = CANDIDATE_CONTROLLER;
+        Ok(c)
+    }
+
     /// A prototype run: leg design `leg` (`A`, `B`, `C`) on a built-in surface (`surface1`,
     /// `surface2`), piston actuators, the [`PROTOTYPE_CONTROLLER`] with static ranges, no-slip
     /// formulation, at rest at θ = 0.
@@ -199,7 +243,8 @@ pub struct Outputs {
     pub slip_ratio: f64,
     /// Mechanical energy (kinetic + potential) (J).
     pub energy: f64,
-    /// The no-slip condition is violated now.
+    /// The no-slip condition has been violated (latched: the no-slip model is invalid for this
+    /// run from `slip_time` on; `slip_ratio` gives the current value).
     pub slipping: bool,
     /// The rover rolls over a leg that is not closed (latched once it happens).
     pub interference: bool,
