@@ -237,6 +237,9 @@ impl<const N: usize, M: RoverModel<N>> Runner<M, N> {
     fn command_leg(&mut self, j: usize, cmd: f64) {
         let t = self.time();
         let before = self.actuators[j].command();
+        if cmd == before {
+            return; // an unchanged input keeps the integrator's step and FSAL state
+        }
         self.actuators[j].set_command(t, cmd);
         if cmd > before {
             let (theta, _, _) = self.theta_omega_x();
