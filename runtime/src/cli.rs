@@ -15,6 +15,7 @@ use std::time::{Duration, Instant};
 use clap::{Args, Parser, Subcommand};
 
 use crate::error::MasterError;
+use crate::fmi::archive::ExtractedFmu;
 use crate::fmi::instance::Fmu;
 use crate::fmi::model_description::{ModelDescription, Variable};
 use crate::master::{Experiment, Master, MasterOptions, RunSummary, Supervisor};
@@ -118,8 +119,11 @@ pub fn main() -> i32 {
 fn dispatch(cli: Cli) -> Result<i32, MasterError> {
     match cli.command {
         Command::Info { fmu } => {
-            let fmu = Fmu::open(&fmu)?;
-            print!("{}", describe(fmu.model_description()));
+            // Like `fmpy info`: the binary is not loaded, so an FMU for another platform or
+            // one whose library cannot load here can still be inspected.
+            let files = ExtractedFmu::open(&fmu)?;
+            let md = ModelDescription::from_path(&files.model_description_path())?;
+            print!("{}", describe(&md));
             Ok(0)
         }
         Command::Simulate { fmu, run } => simulate(&fmu, None, &run),

@@ -60,6 +60,36 @@ fn info_summarises_the_model_description() {
 }
 
 #[test]
+fn info_does_not_need_a_loadable_binary_and_load_errors_say_why() {
+    let dir = tempfile::tempdir().unwrap();
+    let p = dir.path().join("nobin.fmu");
+    write_zip(
+        &p,
+        &[
+            Entry::File(
+                "modelDescription.xml".into(),
+                INTEGRATOR_XML.as_bytes().to_vec(),
+            ),
+            Entry::File(
+                "binaries/linux64/integrator.so".into(),
+                b"not an ELF file".to_vec(),
+            ),
+        ],
+    );
+    let out = trrex(&["info", p.to_str().unwrap()], dir.path());
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(text(&out.stdout).contains(INTEGRATOR_GUID));
+    let out = trrex(&["simulate", p.to_str().unwrap()], dir.path());
+    assert_eq!(out.status.code(), Some(1));
+    let err = text(&out.stderr);
+    // dlerror's own words follow libloading's "dlopen failed".
+    assert!(
+        err.contains("dlopen failed: ") && err.contains("integrator.so"),
+        "{err}"
+    );
+}
+
+#[test]
 fn simulate_writes_csv_and_plot_with_defaults_from_the_default_experiment() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = integrator_fmu(dir.path());

@@ -106,7 +106,7 @@ impl Fmi2Api {
         // SAFETY: forwarded to the caller (see above).
         let library = unsafe { open(path) }.map_err(|e| FmuError::Load {
             path: path.to_path_buf(),
-            reason: e.to_string(),
+            reason: with_sources(&e),
         })?;
         Self::resolve(library, path)
     }
@@ -127,6 +127,17 @@ impl Fmi2Api {
         // SAFETY: as for `version`.
         unsafe { c_str_or_empty((self.get_types_platform)()) }
     }
+}
+
+/// An error with its chain of sources (`dlopen failed: <what dlerror said>`).
+fn with_sources(e: &dyn std::error::Error) -> String {
+    let mut text = e.to_string();
+    let mut source = e.source();
+    while let Some(s) = source {
+        text += &format!(": {s}");
+        source = s.source();
+    }
+    text
 }
 
 #[cfg(unix)]
