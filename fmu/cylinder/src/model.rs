@@ -13,6 +13,7 @@ use crate::params::{Override, ParamLayers};
 use crate::physics;
 use crate::variables::{self, vr};
 use serde::{Deserialize, Serialize};
+use std::cell::Cell;
 use std::path::{Path, PathBuf};
 use trrex_fmi2::{DefaultExperiment, FmuModel, ModelInfo, StepOutcome, Variable};
 use trrex_models::cylinder::{Outputs, Simulation};
@@ -32,6 +33,10 @@ pub struct CylinderFmu {
     start_time: f64,
     /// Why the simulation could not be built from the current parameters.
     build_error: Option<String>,
+    /// Outputs of the simulation's current state, computed on the first read after a change
+    /// (one `Simulation::outputs` per communication point, however many variables are read).
+    #[serde(skip)]
+    cache: Cell<Option<Outputs>>,
 }
 
 impl CylinderFmu {
@@ -41,6 +46,7 @@ impl CylinderFmu {
     }
 
     fn rebuild(&mut self) -> Result<(), String> {
+        self.cache.set(None);
         match physics::build(self.params.effective(), self.leg_cmd, self.actuate) {
             Ok(sim) => {
                 self.sim = Some(sim);
@@ -57,7 +63,11 @@ impl CylinderFmu {
 
     fn outputs(&self, var: &Variable) -> Result<Outputs, String> {
         match (&self.sim, &self.build_error) {
-            (Some(sim), _) => Ok(physics::outputs(sim)),
+            (Some(sim), _) => Ok(self.cache.get().unwrap_or_else(|| {
+                let o = physics::outputs(sim);
+                self.cache.set(Some(o));
+                o
+            })),
             (None, Some(e)) => Err(format!("`{}` is not available: {e}", var.name)),
             (None, None) => Err(format!(
                 "`{}` is available from fmi2EnterInitializationMode on",
@@ -103,12 +113,17 @@ impl FmuModel for CylinderFmu {
             sim: None,
             start_time: 0.0,
             build_error: None,
+            cache: Cell::new(None),
         })
     }
 
     fn get_real(&self, var: &Variable) -> Result<f64, String> {
-        if let Some(v) = self.params.effective().real(var.vr) {
-            return Ok(v);
+        if var.vr < vr::LEG_CMD {
+            return self
+                .params
+                .effective()
+                .real(var.vr)
+                .ok_or_else(|| format!("`{}` is not a Real of trrex_cylinder", var.name));
         }
         if let Some(j) = leg(var.vr, vr::LEG_CMD) {
             return Ok(self.leg_cmd[j]);
@@ -135,6 +150,7 @@ impl FmuModel for CylinderFmu {
     fn set_real(&mut self, var: &Variable, value: f64) -> Result<(), String> {
         if let Some(j) = leg(var.vr, vr::LEG_CMD) {
             if let Some(sim) = &mut self.sim {
+                self.cache.set(None);
                 physics::set_leg_command(sim, j, value)?;
             }
             self.leg_cmd[j] = value;
@@ -191,6 +207,7 @@ impl FmuModel for CylinderFmu {
             return Err(format!("`{}` cannot be set", var.name));
         }
         if let Some(sim) = &mut self.sim {
+            self.cache.set(None);
             physics::set_actuate(sim, value);
         }
         self.actuate = value;
@@ -226,6 +243,7 @@ impl FmuModel for CylinderFmu {
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> StepOutcome {
+        self.cache.set(None);
         let Some(sim) = &mut self.sim else {
             return StepOutcome::Error("no simulation (not initialized)".into());
         };

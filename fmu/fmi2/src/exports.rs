@@ -282,14 +282,7 @@ unsafe fn get_values<M: FmuModel, T, C>(
         let (Some(vrs), Some(out)) = (slice(vr, nvr), slice_mut(value, nvr)) else {
             return inst.fail(Fmi2Status::ERROR, function, "vr or value is NULL");
         };
-        let mut tmp: Vec<Option<T>> = (0..nvr).map(|_| None).collect();
-        let status = inst.get(function, ty, vrs, &mut tmp, |m, v| read(m, v).map(Some));
-        if status == Fmi2Status::OK {
-            for (slot, v) in out.iter_mut().zip(tmp) {
-                *slot = to_c(v.expect("every value was read"));
-            }
-        }
-        status
+        inst.get(function, ty, vrs, read, |k, v| out[k] = to_c(v))
     })
 }
 
@@ -403,8 +396,14 @@ unsafe fn set_values<M: FmuModel, C: Copy, T: Copy>(
         let (Some(vrs), Some(values)) = (slice(vr, nvr), slice(value, nvr)) else {
             return inst.fail(Fmi2Status::ERROR, function, "vr or value is NULL");
         };
-        let values: Vec<T> = values.iter().map(|&v| from_c(v)).collect();
-        inst.set(function, ty, vrs, &values, numeric, write)
+        inst.set(
+            function,
+            ty,
+            vrs,
+            values,
+            |c| numeric(&from_c(*c)),
+            |m, var, c| write(m, var, from_c(c)),
+        )
     })
 }
 

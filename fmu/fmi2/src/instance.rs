@@ -14,7 +14,6 @@ use crate::model::{FmuModel, StepOutcome};
 use crate::resources::parse_resource_location;
 use crate::types::{fmi2CallbackFunctions, Fmi2Status, Fmi2StatusKind};
 use crate::variable::{SetPhase, VarType, Variable};
-use std::collections::HashMap;
 use std::ffi::CString;
 use std::path::PathBuf;
 
@@ -172,7 +171,8 @@ pub struct Instance<M: FmuModel> {
     resources: Option<PathBuf>,
     model: M,
     clock: Clock,
-    index: HashMap<u32, usize>,
+    /// (value reference, position in the table), sorted: binary search per access.
+    index: Vec<(u32, usize)>,
     /// Strings handed out by the last `fmi2GetString` (valid until the next call).
     strings: Vec<CString>,
 }
@@ -229,11 +229,12 @@ impl<M: FmuModel> Instance<M> {
             }
         };
         let model = M::instantiate(resources.as_deref()).map_err(fail)?;
-        let index = M::variables()
+        let mut index: Vec<(u32, usize)> = M::variables()
             .iter()
             .enumerate()
             .map(|(i, v)| (v.vr, i))
             .collect();
+        index.sort_unstable();
         Ok(Self {
             logger,
             guid: want,
@@ -399,7 +400,8 @@ impl<M: FmuModel> Instance<M> {
         vr: u32,
         ty: VarType,
     ) -> Result<&'static Variable, Fmi2Status> {
-        let Some(&i) = self.index.get(&vr) else {
+        let found = self.index.binary_search_by_key(&vr, |&(r, _)| r);
+        let Ok(i) = found.map(|k| self.index[k].1) else {
             return Err(self.fail(
                 Fmi2Status::ERROR,
                 function,
@@ -420,25 +422,26 @@ impl<M: FmuModel> Instance<M> {
         Ok(var)
     }
 
-    /// Reads values of type `ty` for every `vr` into `out` (same length).
+    /// Reads values of type `ty` for every `vr`, handing each to `put(position, value)`
+    /// (on an error, values before the bad one may have been handed out).
     pub fn get<T>(
         &mut self,
         function: &str,
         ty: VarType,
         vrs: &[u32],
-        out: &mut [T],
         read: impl Fn(&M, &Variable) -> Result<T, String>,
+        mut put: impl FnMut(usize, T),
     ) -> Fmi2Status {
         if let Err(s) = self.allowed(function, mask::GET) {
             return s;
         }
-        for (vr, slot) in vrs.iter().zip(out.iter_mut()) {
+        for (k, vr) in vrs.iter().enumerate() {
             let var = match self.variable(function, *vr, ty) {
                 Ok(v) => v,
                 Err(s) => return s,
             };
             match read(&self.model, var) {
-                Ok(value) => *slot = value,
+                Ok(value) => put(k, value),
                 Err(e) => return self.fail(Fmi2Status::ERROR, function, &e),
             }
         }
@@ -450,12 +453,9 @@ impl<M: FmuModel> Instance<M> {
     pub fn get_strings(&mut self, vrs: &[u32]) -> Result<&[CString], Fmi2Status> {
         const F: &str = "fmi2GetString";
         let mut fresh = Vec::with_capacity(vrs.len());
-        let status = {
-            let mut texts = vec![String::new(); vrs.len()];
-            let s = self.get(F, VarType::String, vrs, &mut texts, M::get_string);
-            fresh.extend(texts.iter().map(|t| crate::logger::to_cstring(t)));
-            s
-        };
+        let status = self.get(F, VarType::String, vrs, M::get_string, |_, t| {
+            fresh.push(crate::logger::to_cstring(&t))
+        });
         if status != Fmi2Status::OK {
             return Err(status);
         }
@@ -532,15 +532,14 @@ impl<M: FmuModel> Instance<M> {
         if let Err(s) = self.allowed(function, mask::SET) {
             return s;
         }
-        let mut checked = Vec::with_capacity(vrs.len());
         for (vr, value) in vrs.iter().zip(values) {
-            match self.check_set(function, *vr, ty, numeric(value)) {
-                Ok(var) => checked.push((var, *value)),
-                Err(s) => return s,
+            if let Err(s) = self.check_set(function, *vr, ty, numeric(value)) {
+                return s;
             }
         }
-        for (var, value) in checked {
-            if let Err(e) = write(&mut self.model, var, value) {
+        for (vr, value) in vrs.iter().zip(values) {
+            let var = self.variable(function, *vr, ty).expect("checked above");
+            if let Err(e) = write(&mut self.model, var, *value) {
                 return self.fail(Fmi2Status::ERROR, function, &e);
             }
         }
@@ -559,7 +558,9 @@ impl<M: FmuModel> Instance<M> {
             }
         }
         for (vr, value) in vrs.iter().zip(values) {
-            let var = &M::variables()[self.index[vr]];
+            let var = self
+                .variable(F, *vr, VarType::String)
+                .expect("checked above");
             if let Err(e) = self.model.set_string(var, value) {
                 return self.fail(Fmi2Status::ERROR, F, &e);
             }

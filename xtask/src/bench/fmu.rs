@@ -69,13 +69,15 @@ fn physics_alone() -> anyhow::Result<Extra> {
     let mut sim = physics::build(&p, [0.0; 4], false).map_err(anyhow::Error::msg)?;
     let mut sum = 0.0;
     let mut on = false;
-    for k in 0..STEPS {
-        let t = k as f64 * H;
+    let mut t = 0.0;
+    for _ in 0..STEPS {
+        // Same time arithmetic as the FMU case (t += H), so both take identical steps.
         if actuating(t) != on {
             on = !on;
             sim.set_actuate(on);
         }
         sim.advance_to(t + H)?;
+        t += H;
         let o = std::hint::black_box(sim.outputs());
         sum += o.theta + o.f_n;
     }
