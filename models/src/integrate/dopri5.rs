@@ -13,7 +13,7 @@
 //!
 //! Dense output: Hairer's continuous extension of order 4 (the `CONTD5` coefficients), a quartic
 //! in `s = (t - t_old)/h` exact at both ends of the step. Events are located on it by
-//! [`super::locate`]; the state is then moved to the event time and the FSAL derivative dropped.
+//! the private `locate` module; the state is then moved to the event time and the FSAL derivative dropped.
 //!
 //! `advance` never evaluates the right-hand side beyond `t_end`: the last step is shortened to end
 //! on `t_end` and the state time is then set to `t_end` itself (bit-exact), not to `t + h`. The

@@ -13,6 +13,21 @@
 //!   [`Dopri5::restart`] so no stale derivative (FSAL) is reused.
 //! - [`FixedStep`]: a fixed-step path for the stiff relaxed model (classical RK4 or a semi-implicit
 //!   scheme), same `advance` semantics (events located inside a step by the step's interpolant).
+//!
+//! Semantics common to both integrators (the event rules are in the private `locate` module):
+//!
+//! - An event of `Direction::Rising` fires when `g` goes from `< 0` to `>= 0` (`Falling`
+//!   mirrored). The returned time is the bracket end on the *after* side, within `event_tol`, and
+//!   the state is the solution there; the FSAL derivative is dropped.
+//! - After creation, `set_state`, `restart` or an event the point is a fresh start: a zero (or a
+//!   round-off sliver of the wrong sign) of `g` at that point never fires; `g` is read
+//!   `event_tol` later, so a function that leaves zero and comes back within the first step still
+//!   fires. Continuing after `Stop::Reached` is not a fresh start (nothing is ignored).
+//! - The step that lands on `t_end` evaluates its end-point stages at the largest `f64` below
+//!   `t_end`, so a system switching branch at `t_end` (actuator breakpoint) is integrated with the
+//!   branch before the switch; the caller switches and calls `restart`.
+//! - Invalid options or arguments (t_end before the state time or non-finite, bad tolerances or
+//!   step) give [`IntegrationError::BadInput`]; nothing panics.
 
 use nalgebra::SVector;
 
