@@ -46,6 +46,10 @@ pub fn checks(report: &mut Report, fmu: &Fmu) {
         );
         Ok(format!("{} bytes", a.len()))
     });
+    report.check("fmu_state.deserialize_garbage", || {
+        let bytes = bytes.as_ref().map_err(|e| anyhow::anyhow!("{e:#}"))?;
+        garbage_refused(fmu, bytes)
+    });
     report.check("fmu_state.deserialize_fresh_instance", || {
         let bytes = bytes.as_ref().map_err(|e| anyhow::anyhow!("{e:#}"))?;
         let got = restore_and_run(fmu, bytes)?;
@@ -220,6 +224,59 @@ pub fn restore_and_run(fmu: &Fmu, bytes: &[u8]) -> anyhow::Result<Vec<Vec<u64>>>
     set_state(&inst, s)?;
     free_state(&inst, &mut s)?;
     Scenario::DEFAULT.run(&inst, K0, N)
+}
+
+/// Truncated, bit-flipped, empty and foreign bytes, and a NULL state to fmi2SetFMUstate: each
+/// refused with fmi2Error (no crash, no state handed out), the instance still stepping after.
+fn garbage_refused(fmu: &Fmu, good: &[u8]) -> anyhow::Result<String> {
+    let inst = at_k0(fmu, "garbage")?;
+    let mut flipped = good.to_vec();
+    for b in flipped.iter_mut().step_by(7) {
+        *b ^= 0xA5;
+    }
+    let cases: Vec<(&str, Vec<u8>)> = vec![
+        ("empty", Vec::new()),
+        ("truncated", good[..good.len() / 2].to_vec()),
+        (
+            "one byte short",
+            good[..good.len().saturating_sub(1)].to_vec(),
+        ),
+        ("bit-flipped", flipped),
+        ("text", b"not an FMU state at all".to_vec()),
+    ];
+    let mut bad = Vec::new();
+    for (what, bytes) in &cases {
+        let mut s: fmi2FMUstate = null_mut();
+        // SAFETY: the buffer holds `bytes.len()` bytes (a dangling but unread pointer if empty).
+        let st = unsafe {
+            (fmu.api.de_serialize_fmu_state)(
+                inst.c,
+                bytes.as_ptr() as *const c_char,
+                bytes.len(),
+                &mut s,
+            )
+        };
+        if st == Fmi2Status::OK {
+            // Bit-flipped bytes may still decode to some valid state (a format without a
+            // checksum); that is tolerated. Any other malformed input must be refused.
+            if *what != "bit-flipped" {
+                bad.push(format!("{what}: accepted"));
+            }
+            free_state(&inst, &mut s)?;
+        } else if st != Fmi2Status::ERROR {
+            bad.push(format!("{what}: {}", st.name()));
+        }
+    }
+    // SAFETY: NULL is an invalid state the FMU must refuse.
+    let st = unsafe { (fmu.api.set_fmu_state)(inst.c, null_mut()) };
+    if st != Fmi2Status::ERROR {
+        bad.push(format!("fmi2SetFMUstate(NULL): {}", st.name()));
+    }
+    ensure!(bad.is_empty(), "{}", bad.join("; "));
+    Scenario::DEFAULT
+        .run(&inst, K0, 3)
+        .context("stepping after the refusals")?;
+    Ok(format!("{} malformed inputs refused", cases.len() + 1))
 }
 
 /// Same in a new process of this binary (`--child restore-state`), which prints one line of
