@@ -206,3 +206,32 @@ fn relaxed_formulation_runs_through_the_same_driver() {
     );
     assert!((on.f_n - or.f_n).abs() < 0.05 * on.f_n);
 }
+
+#[test]
+fn energy_lost_equals_the_work_of_rolling_resistance() {
+    // Legs held open (so F_N varies along the roll): dE/dt = F_R·v_B = −Crr·tanh(θ̇/θ̇_t)·F_N·Rw·θ̇.
+    let mut c = inputs_config("C", "surface2");
+    c.omega0 = 3.0;
+    let rw = c.rover.rw;
+    let crr = c.surface.crr;
+    let mut sim = Simulation::new(c).unwrap();
+    sim.set_leg_command(1, 0.6).unwrap();
+    sim.advance_to(1.0).unwrap();
+    let power =
+        |o: &trrex_models::cylinder::Outputs| -crr * (o.omega / 1e-3).tanh() * o.f_n * rw * o.omega;
+    let o0 = sim.outputs();
+    let (e0, mut p_prev, mut work) = (o0.energy, power(&o0), 0.0);
+    let dt = 1e-3;
+    for k in 1..=3000 {
+        sim.advance_to(1.0 + k as f64 * dt).unwrap();
+        let p = power(&sim.outputs());
+        work += 0.5 * (p + p_prev) * dt;
+        p_prev = p;
+    }
+    let de = sim.outputs().energy - e0;
+    assert!(de < -1.0, "energy must drop: {de}");
+    assert!(
+        (de - work).abs() < 1e-5 * work.abs(),
+        "ΔE {de} J vs work {work} J"
+    );
+}
