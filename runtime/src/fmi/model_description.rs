@@ -772,3 +772,85 @@ mod raw {
         pub dependencies: Option<String>,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A description in the style of other exporters: both interfaces, an Enumeration with
+    /// its declared type, defaults left out, unknown elements and attributes.
+    const OTHER: &str = r#"<?xml version="1.0" encoding="UTF-8"?>
+<fmiModelDescription xmlns:xsi="http://www.w3.org/2001/XMLSchema-instance" fmiVersion="2.0"
+  modelName="BouncingBall" guid="{1AE5E10D-9521-4DE3-80B9-D0EAAA7D5AF1}" numberOfEventIndicators="1"
+  copyright="x" license="y">
+  <ModelExchange modelIdentifier="BouncingBall" canGetAndSetFMUstate="true"/>
+  <CoSimulation modelIdentifier="BouncingBall" canGetAndSetFMUstate="true" canSerializeFMUstate="1"/>
+  <TypeDefinitions>
+    <SimpleType name="Mode"><Enumeration><Item name="a" value="1"/><Item name="b" value="2"/></Enumeration></SimpleType>
+    <SimpleType name="Height"><Real quantity="Length" unit="m" min="0"/></SimpleType>
+  </TypeDefinitions>
+  <ModelVariables>
+    <ScalarVariable name="time" valueReference="0" causality="independent"><Real/></ScalarVariable>
+    <ScalarVariable name="h" valueReference="1" initial="exact"><Real declaredType="Height" start="1"/></ScalarVariable>
+    <ScalarVariable name="mode" valueReference="2" causality="parameter" variability="fixed"><Enumeration declaredType="Mode" start="2"/></ScalarVariable>
+    <ScalarVariable name="on" valueReference="3" causality="input" variability="discrete"><Boolean start="true"/></ScalarVariable>
+  </ModelVariables>
+  <ModelStructure><Derivatives><Unknown index="2" dependencies="2 1"/></Derivatives></ModelStructure>
+</fmiModelDescription>"#;
+
+    #[test]
+    fn other_exporters_descriptions_read_with_defaults() {
+        let md = ModelDescription::parse(OTHER).unwrap();
+        assert!(md.has_model_exchange);
+        assert!(
+            md.co_simulation.can_serialize_fmu_state,
+            "'1' reads as true"
+        );
+        assert_eq!(md.variable_naming_convention, "flat");
+        let h = md.variable("h").unwrap();
+        assert_eq!(
+            (h.causality, h.variability),
+            (Causality::Local, Variability::Continuous)
+        );
+        assert_eq!(
+            (h.unit.as_deref(), h.min),
+            (Some("m"), Some(0.0)),
+            "from the declared type"
+        );
+        let mode = md.variable("mode").unwrap();
+        assert_eq!(
+            (mode.ty, mode.start.clone()),
+            (ScalarType::Enumeration, Some(Value::Integer(2)))
+        );
+        assert_eq!(md.variable("on").unwrap().start, Some(Value::Boolean(true)));
+        assert_eq!(
+            md.variable("time").unwrap().causality,
+            Causality::Independent
+        );
+        assert_eq!(
+            md.model_structure.derivatives[0].dependencies,
+            Some(vec![2, 1])
+        );
+        assert!(md.default_experiment.stop_time.is_none());
+        assert!(md.variable("h").unwrap().settable_before_init());
+        assert!(!md.variable("time").unwrap().settable_before_init());
+        assert!(md.variable("on").unwrap().settable_in_step_mode());
+        assert!(!md.variable("mode").unwrap().settable_in_step_mode());
+    }
+
+    #[test]
+    fn unknown_declared_type_and_bad_enum_are_named() {
+        let e = ModelDescription::parse(
+            &OTHER.replace("declaredType=\"Height\"", "declaredType=\"Nope\""),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("variable 'h'") && e.contains("'Nope'"), "{e}");
+        let e = ModelDescription::parse(
+            &OTHER.replace("causality=\"input\"", "causality=\"sideways\""),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("invalid XML") && e.contains("sideways"), "{e}");
+    }
+}
