@@ -3,7 +3,7 @@
 //! `fmi2Error` without harm; accumulated rounding in communication points accepted; each step
 //! ends exactly at tc + h; the status functions answer what they can and `fmi2Discard` the rest.
 
-use anyhow::ensure;
+use anyhow::{ensure, Context};
 use trrex_fmi2::types::{Fmi2Status, Fmi2StatusKind};
 
 use super::instance::{compare_runs, fresh_run, output_names, Instance, Scenario};
@@ -15,6 +15,81 @@ pub fn checks(report: &mut Report, fmu: &Fmu) {
     report.check("dostep.stop_time", || stop_time(fmu));
     report.check("dostep.lands_on_tc_plus_h", || lands_exactly(fmu));
     report.check("status.functions", || status_functions(fmu));
+    if let Some(recipe) = discard_recipe(&fmu.model.model_identifier) {
+        report.check("status.after_discard", || after_discard(fmu, recipe));
+    }
+}
+
+/// Start values known to make an FMU's step fail with fmi2Discard, per model identifier.
+/// The cylinder: the stiff constraint-relaxation formulation started at 10^6 rad/s leaves the
+/// integrator's range within a third of a millisecond (non-finite state).
+fn discard_recipe(model_identifier: &str) -> Option<&'static [(&'static str, f64)]> {
+    match model_identifier {
+        "trrex_cylinder" => Some(&[("formulation", 1.0), ("omega0", 1e6)]),
+        _ => None,
+    }
+}
+
+/// After a Discard (state Step Failed): the last successful time and `terminated` answer,
+/// outputs can be read, fmi2DoStep is refused, fmi2Terminate and fmi2Reset work, and a run
+/// after the reset equals a fresh one.
+fn after_discard(fmu: &Fmu, recipe: &[(&str, f64)]) -> anyhow::Result<String> {
+    let h = 0.01;
+    let inst = Instance::new(fmu, "discard")?;
+    inst.initialize(None, recipe)?;
+    let s = inst.step(0.0, h);
+    ensure!(
+        s == Fmi2Status::DISCARD,
+        "the provoking step returned {}",
+        s.name()
+    );
+    let a = &fmu.api;
+    let (mut last, mut term, mut st) = (f64::NAN, -1, Fmi2Status(-1));
+    // SAFETY: valid component and out-pointers.
+    let (s_last, s_term, s_st) = unsafe {
+        (
+            (a.get_real_status)(inst.c, Fmi2StatusKind::LAST_SUCCESSFUL_TIME, &mut last),
+            (a.get_boolean_status)(inst.c, Fmi2StatusKind::TERMINATED, &mut term),
+            (a.get_status)(inst.c, Fmi2StatusKind::DO_STEP_STATUS, &mut st),
+        )
+    };
+    inst.ok(
+        "fmi2GetRealStatus(fmi2LastSuccessfulTime) after Discard",
+        s_last,
+    )?;
+    inst.ok("fmi2GetBooleanStatus(fmi2Terminated) after Discard", s_term)?;
+    ensure!(
+        (0.0..h).contains(&last),
+        "fmi2LastSuccessfulTime {last} outside [0, {h})"
+    );
+    ensure!(term == 0 || term == 1, "fmi2Terminated gave {term}");
+    ensure!(
+        s_st == Fmi2Status::OK || s_st == Fmi2Status::DISCARD,
+        "fmi2GetStatus(fmi2DoStepStatus) returned {}",
+        s_st.name()
+    );
+    inst.output_bits()
+        .context("reading outputs in Step Failed")?;
+    let again = inst.step(last, h);
+    ensure!(
+        again == Fmi2Status::ERROR,
+        "fmi2DoStep after a Discard returned {}",
+        again.name()
+    );
+    inst.ok("fmi2Terminate in Step Failed", inst.terminate())?;
+    inst.ok("fmi2Reset", inst.reset())?;
+    inst.initialize(None, &[])?;
+    let sc = Scenario::DEFAULT;
+    compare_runs(
+        &fresh_run(fmu, sc, 10)?,
+        &sc.run(&inst, 0, 10)?,
+        &output_names(&fmu.model),
+    )
+    .context("run after the reset")?;
+    Ok(format!(
+        "Discard at t = {last:e} s; terminated = {term}; DoStepStatus {}",
+        s_st.name()
+    ))
 }
 
 /// Bad step arguments are refused, and the run afterwards equals an undisturbed one.
