@@ -10,7 +10,7 @@ use crate::params::Params;
 use trrex_models::actuator::Profile;
 use trrex_models::cylinder::{
     ControllerMode, CylinderConfig, Formulation, Outputs, SimError, Simulation,
-    PROTOTYPE_CONTROLLER, PROTOTYPE_OPENING,
+    CANDIDATE_ACTUATION_TIME, PROTOTYPE_CONTROLLER, PROTOTYPE_OPENING,
 };
 
 /// Controller and actuator defaults (layer 1 of [`crate::params`]).
@@ -34,10 +34,6 @@ pub struct Setting {
     pub direction: i32,
 }
 
-/// Duration of one cubic leg motion when `profile` = 0 (s). The prototype cases use the piston
-/// profile; 0.5 s is close to the piston's time for a full opening (about 0.3-0.5 s).
-const DEFAULT_ACTUATION_TIME: f64 = 0.5;
-
 /// The physics crate's prototype setting.
 pub fn default_setting() -> Setting {
     let c = PROTOTYPE_CONTROLLER;
@@ -46,7 +42,8 @@ pub fn default_setting() -> Setting {
         open_angle: c.open_angle,
         range: c.range,
         opening_angle: PROTOTYPE_OPENING,
-        actuation_time: DEFAULT_ACTUATION_TIME,
+        // Used with profile 0 only: the cubic duration of the physics crate's §3.3 setting.
+        actuation_time: CANDIDATE_ACTUATION_TIME,
         controller: 1,
         profile: 1,
         direction: if c.direction < 0.0 { -1 } else { 1 },

@@ -360,3 +360,59 @@ fn leg_commands_drive_the_legs_in_input_mode() {
     assert!(real(c, vr::LEG_GAMMA).abs() < 1e-12, "leg 1 stays closed");
     unsafe { fmi2FreeInstance(c) };
 }
+
+#[test]
+fn start_values_in_the_table_are_what_an_instance_starts_from() {
+    let log = Log::default();
+    let c = instantiate(&log);
+    unsafe { assert_eq!(fmi2EnterInitializationMode(c), Fmi2Status::OK) };
+    for v in variables::table() {
+        match v.start {
+            trrex_fmi2::Start::Real(s) => assert_eq!(real(c, v.vr), s, "{}", v.name),
+            trrex_fmi2::Start::Integer(s) => {
+                let mut n = 0;
+                assert_eq!(
+                    unsafe { fmi2GetInteger(c, &v.vr, 1, &mut n) },
+                    Fmi2Status::OK
+                );
+                assert_eq!(n, s, "{}", v.name);
+            }
+            trrex_fmi2::Start::Boolean(s) => assert_eq!(boolean(c, v.vr), s, "{}", v.name),
+            _ => {}
+        }
+    }
+    unsafe { fmi2FreeInstance(c) };
+}
+
+#[test]
+fn cubic_profile_and_relaxed_formulation_run_through_the_fmu() {
+    let log = Log::default();
+    let c = instantiate(&log);
+    assert_eq!(set_int(c, vr::CONTROLLER, 0), Fmi2Status::OK);
+    assert_eq!(set_int(c, vr::PROFILE, 0), Fmi2Status::OK);
+    assert_eq!(set_real(c, vr::ACTUATION_TIME, 0.4), Fmi2Status::OK);
+    init(c, 10.0);
+    assert_eq!(set_real(c, vr::LEG_CMD, 1.0), Fmi2Status::OK);
+    let mut t = 0.0;
+    for _ in 0..20 {
+        assert_eq!(unsafe { fmi2DoStep(c, t, 0.01, 1) }, Fmi2Status::OK);
+        t += 0.01;
+    }
+    // Rest-to-rest cubic: half way through T the leg is at half the opening, at peak rate.
+    let half = real(c, vr::OPENING_ANGLE) / 2.0;
+    assert!(
+        (real(c, vr::LEG_GAMMA) - half).abs() < 1e-9,
+        "{}",
+        real(c, vr::LEG_GAMMA)
+    );
+    unsafe { fmi2FreeInstance(c) };
+
+    let c = instantiate(&log);
+    assert_eq!(set_int(c, vr::FORMULATION, 1), Fmi2Status::OK);
+    init(c, 10.0);
+    let r = roll(c, 0.0, 20, 0.01);
+    let theta = f64::from_bits(r.last().unwrap()[0]);
+    assert!(theta.is_finite());
+    assert!(real(c, vr::F_N) > 0.0, "penalty contact carries the rover");
+    unsafe { fmi2FreeInstance(c) };
+}
