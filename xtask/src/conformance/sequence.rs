@@ -19,6 +19,8 @@ enum State {
     Instantiated,
     InitializationMode,
     StepComplete,
+    /// After a step returned fmi2Discard.
+    StepFailed,
     Terminated,
 }
 use State::*;
@@ -30,10 +32,16 @@ struct Call {
     call: Box<dyn Fn(fmi2Component, f64) -> Fmi2Status>,
 }
 
-const ALL: &[State] = &[Instantiated, InitializationMode, StepComplete, Terminated];
-const GETTERS: &[State] = &[InitializationMode, StepComplete, Terminated];
+const ALL: &[State] = &[
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    Terminated,
+];
+const GETTERS: &[State] = &[InitializationMode, StepComplete, StepFailed, Terminated];
 const SETTERS: &[State] = &[Instantiated, InitializationMode, StepComplete];
-const STATUS: &[State] = &[StepComplete, Terminated];
+const STATUS: &[State] = &[StepComplete, StepFailed, Terminated];
 
 /// Value reference used with functions of type `ty`: an input if any, else any variable.
 fn sample_vr(fmu: &Fmu, ty: BaseType) -> u32 {
@@ -104,7 +112,7 @@ fn calls(fmu: &Fmu) -> Vec<Call> {
             &[InitializationMode],
             |c, t| exit(c)
         ),
-        call!("fmi2Terminate", &[StepComplete], |c, t| term(c)),
+        call!("fmi2Terminate", &[StepComplete, StepFailed], |c, t| term(c)),
         call!("fmi2DoStep", &[StepComplete], |c, t| step(c, t, h, 1)),
         call!("fmi2CancelStep", &[], |c, t| cancel(c)),
         call!("fmi2GetReal", GETTERS, |c, t| gr(
@@ -203,6 +211,17 @@ fn forbidden_calls(calls: &[Call], c: fmi2Component, state: State, t: f64) -> Ve
             (s != Fmi2Status::ERROR).then(|| format!("{} -> {}", k.name, s.name()))
         })
         .collect()
+}
+
+/// For an instance in Step Failed (after a Discard at `t`): the functions that did not answer
+/// fmi2Error although the state table forbids them there, and how many were tried.
+pub fn forbidden_in_step_failed(fmu: &Fmu, c: fmi2Component, t: f64) -> (Vec<String>, usize) {
+    let table = calls(fmu);
+    let count = table
+        .iter()
+        .filter(|k| !k.allowed.contains(&StepFailed))
+        .count();
+    (forbidden_calls(&table, c, StepFailed, t), count)
 }
 
 /// The calling-sequence checks.

@@ -70,11 +70,11 @@ fn after_discard(fmu: &Fmu, recipe: &[(&str, f64)]) -> anyhow::Result<String> {
     );
     inst.output_bits()
         .context("reading outputs in Step Failed")?;
-    let again = inst.step(last, h);
+    let (bad, refused) = super::sequence::forbidden_in_step_failed(fmu, inst.c, last);
     ensure!(
-        again == Fmi2Status::ERROR,
-        "fmi2DoStep after a Discard returned {}",
-        again.name()
+        bad.is_empty(),
+        "in Step Failed, not refused: {}",
+        bad.join(", ")
     );
     inst.ok("fmi2Terminate in Step Failed", inst.terminate())?;
     inst.ok("fmi2Reset", inst.reset())?;
@@ -87,7 +87,8 @@ fn after_discard(fmu: &Fmu, recipe: &[(&str, f64)]) -> anyhow::Result<String> {
     )
     .context("run after the reset")?;
     Ok(format!(
-        "Discard at t = {last:e} s; terminated = {term}; DoStepStatus {}",
+        "Discard at t = {last:e} s; terminated = {term}; DoStepStatus {}; {refused} \
+         functions refused in Step Failed",
         s_st.name()
     ))
 }
