@@ -61,6 +61,9 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         "no FMU in {} (run `cargo xtask fmu` first)",
         workspace::fmu_dir().display()
     );
+    if let Some(missing) = fmus.iter().find(|p| !p.is_file()) {
+        anyhow::bail!("no FMU file {}", missing.display());
+    }
     let python = if args.no_python {
         None
     } else {
@@ -69,6 +72,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let mut report = Report::default();
     for path in &fmus {
         check_fmu(&mut report, path, python.as_deref());
+        report.prefix.clear();
     }
     report.check("logging.escaped", lifecycle::formats_escaped);
     println!("{} passed, {} failed", report.passed, report.failed);
@@ -120,7 +124,6 @@ fn check_fmu(report: &mut Report, path: &Path, python: Option<&Path>) {
     if let Some(py) = python {
         fmpy::simulation_checks(report, &fmu, py);
     }
-    report.prefix.clear();
 }
 
 /// A packaged FMU, extracted and loaded once for the checks that share it.
