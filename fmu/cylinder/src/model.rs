@@ -21,7 +21,7 @@ use trrex_models::cylinder::{Outputs, Simulation};
 /// The exported model.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct CylinderFmu {
-    /// The resources folder (not part of a serialized state: a restored state keeps the
+    /// The resources folder (not part of a serialized state: a deserialized state takes the
     /// restoring instance's folder).
     #[serde(skip)]
     resources: Option<PathBuf>,
@@ -261,7 +261,10 @@ impl FmuModel for CylinderFmu {
         postcard::to_stdvec(self).map_err(|e| format!("serializing the FMU state: {e}"))
     }
 
-    fn deserialize(bytes: &[u8]) -> Result<Self, String> {
-        postcard::from_bytes(bytes).map_err(|e| format!("deserializing the FMU state: {e}"))
+    fn deserialize(bytes: &[u8], resources: Option<&Path>) -> Result<Self, String> {
+        let mut model: Self =
+            postcard::from_bytes(bytes).map_err(|e| format!("deserializing the FMU state: {e}"))?;
+        model.resources = resources.map(Path::to_path_buf);
+        Ok(model)
     }
 }

@@ -774,7 +774,7 @@ impl<M: FmuModel> Instance<M> {
         }
         let [stop_defined, terminated] = r.array::<2>()?;
         let len = u64::from_le_bytes(r.array()?) as usize;
-        let model = M::deserialize(r.take(len)?)?;
+        let model = M::deserialize(r.take(len)?, self.resources.as_deref())?;
         if r.at != bytes.len() {
             return Err(format!(
                 "{} trailing bytes after the state",

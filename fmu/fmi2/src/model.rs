@@ -123,6 +123,8 @@ pub trait FmuModel: Clone + Send + Sized + 'static {
 
     /// Serializes the model (an FMU state) into bytes that hold no pointers.
     fn serialize(&self) -> Result<Vec<u8>, String>;
-    /// The inverse of [`FmuModel::serialize`].
-    fn deserialize(bytes: &[u8]) -> Result<Self, String>;
+    /// The inverse of [`FmuModel::serialize`], in the instance whose resources folder is
+    /// `resources` (a state may come from another process, where the FMU was unpacked
+    /// elsewhere).
+    fn deserialize(bytes: &[u8], resources: Option<&Path>) -> Result<Self, String>;
 }

@@ -230,7 +230,7 @@ impl FmuModel for Lag {
         Ok(out)
     }
 
-    fn deserialize(b: &[u8]) -> Result<Self, String> {
+    fn deserialize(b: &[u8], _resources: Option<&Path>) -> Result<Self, String> {
         if b.len() < 50 {
             return Err("too short".into());
         }
