@@ -37,6 +37,8 @@ pub struct CylinderFmu {
     /// (one `Simulation::outputs` per communication point, however many variables are read).
     #[serde(skip)]
     cache: Cell<Option<Outputs>>,
+    /// Monitors already reported under logEvents: slip, interference, stall.
+    reported: [bool; 3],
 }
 
 impl CylinderFmu {
@@ -114,6 +116,7 @@ impl FmuModel for CylinderFmu {
             start_time: 0.0,
             build_error: None,
             cache: Cell::new(None),
+            reported: [false; 3],
         })
     }
 
@@ -255,6 +258,32 @@ impl FmuModel for CylinderFmu {
             },
             Err(physics::StepFailure::Error(message)) => StepOutcome::Error(message),
         }
+    }
+
+    fn take_events(&mut self) -> Vec<String> {
+        let Some(sim) = &self.sim else {
+            return Vec::new();
+        };
+        let o = physics::outputs(sim);
+        let latched = [
+            (
+                o.slip_time,
+                "slip: |F_fr| reached mu_s |F_N| (the no-slip model is invalid from here)",
+            ),
+            (
+                o.interference_time,
+                "ground interference: the rover rolled onto a leg that was not closed",
+            ),
+            (o.stall_time, "stall: rolling stopped while actuating"),
+        ];
+        let mut events = Vec::new();
+        for (k, (time, what)) in latched.into_iter().enumerate() {
+            if let (Some(t), false) = (time, self.reported[k]) {
+                self.reported[k] = true;
+                events.push(format!("{what}, at t = {:.6} s", t + self.start_time));
+            }
+        }
+        events
     }
 
     fn serialize(&self) -> Result<Vec<u8>, String> {

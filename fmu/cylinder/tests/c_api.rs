@@ -416,3 +416,43 @@ fn cubic_profile_and_relaxed_formulation_run_through_the_fmu() {
     assert!(real(c, vr::F_N) > 0.0, "penalty contact carries the rover");
     unsafe { fmi2FreeInstance(c) };
 }
+
+#[test]
+fn a_stall_is_reported_as_output_and_logged_as_an_event() {
+    // Paper case 2: leg A on Surface 2 starts, then stalls.
+    let log = Log::default();
+    let c = instantiate(&log);
+    let set = CString::new("surface2.toml").unwrap();
+    unsafe {
+        assert_eq!(
+            fmi2SetString(c, &vr::PARAMETER_SET, 1, &set.as_ptr()),
+            Fmi2Status::OK
+        );
+        assert_eq!(
+            fmi2SetDebugLogging(c, FMI2_TRUE, 0, std::ptr::null()),
+            Fmi2Status::OK
+        );
+    }
+    init(c, 30.0);
+    let mut t = 0.0;
+    assert_eq!(
+        unsafe { fmi2SetBoolean(c, &vr::ACTUATE, 1, &FMI2_TRUE) },
+        Fmi2Status::OK
+    );
+    while t < 20.0 && !boolean(c, vr::STALLED) {
+        assert_eq!(unsafe { fmi2DoStep(c, t, 0.05, 1) }, Fmi2Status::OK);
+        t += 0.05;
+    }
+    assert!(
+        boolean(c, vr::STALLED),
+        "case 2 stalls within 20 s of actuation"
+    );
+    let stalls = log
+        .lock()
+        .unwrap()
+        .iter()
+        .filter(|(_, m)| m.starts_with("stall:"))
+        .count();
+    assert_eq!(stalls, 1, "reported once: {:?}", log.lock().unwrap());
+    unsafe { fmi2FreeInstance(c) };
+}

@@ -577,7 +577,13 @@ impl<M: FmuModel> Instance<M> {
         if let Err(msg) = self.check_step(tc, h) {
             return self.fail(Fmi2Status::ERROR, F, &msg);
         }
-        match self.model.do_step(tc, h) {
+        let outcome = self.model.do_step(tc, h);
+        if self.logger.enabled(Category::Events) {
+            for event in self.model.take_events() {
+                self.logger.log_in(Category::Events, Fmi2Status::OK, &event);
+            }
+        }
+        match outcome {
             StepOutcome::Complete => {
                 self.clock.time = tc + h;
                 self.clock.last_successful_time = self.clock.time;

@@ -121,6 +121,13 @@ pub trait FmuModel: Clone + Send + Sized + 'static {
     /// Integrates from `t` (s, the current communication point) exactly to `t + h`.
     fn do_step(&mut self, t: f64, h: f64) -> StepOutcome;
 
+    /// Model events worth telling the user since the last call (e.g. a monitor that latched),
+    /// logged under `logEvents`. Called after a step only while that category is enabled, so
+    /// a model should derive them from its state rather than queue them.
+    fn take_events(&mut self) -> Vec<String> {
+        Vec::new()
+    }
+
     /// Serializes the model (an FMU state) into bytes that hold no pointers.
     fn serialize(&self) -> Result<Vec<u8>, String>;
     /// The inverse of [`FmuModel::serialize`], in the instance whose resources folder is
