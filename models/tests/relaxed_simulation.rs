@@ -63,8 +63,7 @@ fn all_prototype_cases_run_stably_and_track_the_no_slip_formulation() {
     use trrex_models::cylinder::ControllerMode::{DynamicRanges, StaticRanges};
     // The five validation cases with the prototype controller as configured: every run must be
     // stable (no integration failure) and end near the no-slip chassis angle, with the same
-    // ground-interference verdict. (The stall flag is not compared: see the report on the
-    // reversal monitor firing on rest-state noise.)
+    // ground-interference and stall verdicts.
     let cases = [
         ("A", "surface1", StaticRanges, 25.0),
         ("A", "surface2", StaticRanges, 25.0),
@@ -100,5 +99,6 @@ fn all_prototype_cases_run_stably_and_track_the_no_slip_formulation() {
             rx.theta
         );
         assert_eq!(ns.interference, rx.interference, "{leg}/{surface} {mode:?}");
+        assert_eq!(ns.stalled, rx.stalled, "{leg}/{surface} {mode:?} stall");
     }
 }

@@ -11,8 +11,8 @@
 //!   zero once per revolution; one per hinge, as neighbouring spans share it) check the leg on entry; the driver also checks when a leg is
 //!   commanded open while the contact is on its span.
 //! * **Stall** — while the controller actuates, the rover must keep rolling in its direction d.
-//!   Two events detect that it does not: (1) the speed in the rolling direction `d·θ̇` falls
-//!   through zero — rolling stopped and the rover starts to roll back or rock, because the next
+//!   Two events detect that it does not: (1) after some forward progress, the speed in the
+//!   rolling direction `d·θ̇` falls through zero — rolling stopped and the rover starts to roll back or rock, because the next
 //!   leg cannot contribute (a rover that rolls on never comes to rest); (2) creeping: the progress
 //!   angle `u = d·θ` must gain `stall_progress` within `stall_time` (an event
 //!   `g = u − (u_ref + stall_progress)` moves the reference; the driver stops at the deadline
@@ -91,7 +91,15 @@ pub struct Monitors {
     pub stall: Latch,
     /// Stall watch: `Some((u_ref, t_ref))` while actuating.
     progress: Option<(f64, f64)>,
+    /// Progress angle when the stall watch was armed (rad).
+    armed_u: f64,
 }
+
+/// Forward progress (rad) the rover must have made since actuation started before a speed
+/// reversal counts as a stall. A rover at rest jitters around θ̇ = 0 (by ~1e-13 rad/s in the
+/// penalty-contact model), and the first leg's reaction may rock it back slightly; neither is
+/// "rolling stopped", which needs rolling first.
+const REVERSAL_MIN_PROGRESS: f64 = 1e-3;
 
 /// Index of the first monitor event after the controller's.
 pub const SLIP_EVENT: usize = 8;
@@ -119,6 +127,7 @@ impl Monitors {
             interference: Latch::default(),
             stall: Latch::default(),
             progress: None,
+            armed_u: 0.0,
         }
     }
 
@@ -186,7 +195,7 @@ impl Monitors {
                 }
             }
             2 => {
-                if self.progress.is_some() {
+                if self.progress.is_some() && u > self.armed_u + REVERSAL_MIN_PROGRESS {
                     self.stall.raise(t);
                 }
             }
@@ -218,6 +227,7 @@ impl Monitors {
     /// Arms (actuation started at progress `u`, time `t`) or disarms the stall watch.
     pub fn watch_progress(&mut self, armed: bool, u: f64, t: f64) {
         self.progress = armed.then_some((u, t));
+        self.armed_u = u;
     }
 
     /// Time by which progress must be made (s), if watching.
