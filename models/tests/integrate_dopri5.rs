@@ -339,3 +339,35 @@ fn event_on_the_forced_solution_matches_the_exact_crossing() {
     assert!(ode.state().1[0] <= 0.8, "state not on the after side");
     assert_eq!(ode.counters().events, 1);
 }
+
+/// `g = y - 0.8` counting its evaluations.
+struct CountingLevel(std::cell::Cell<u32>);
+impl EventFunctions<1> for CountingLevel {
+    fn count(&self) -> usize {
+        1
+    }
+    fn eval(&self, _t: f64, y: &SVector<f64, 1>, g: &mut [f64]) {
+        self.0.set(self.0.get() + 1);
+        g[0] = y[0] - 0.8;
+    }
+    fn direction(&self, _i: usize) -> Direction {
+        Direction::Falling
+    }
+}
+
+#[test]
+fn event_root_is_found_in_few_evaluations() {
+    // Plain regula falsi creeps from one side; the Anderson–Björck variant with the tolerance
+    // push closes a 1e-12 s bracket in a handful of evaluations.
+    let mut ode = Dopri5::new(opts(1e-10, 1e-12), 0.0, Vector1::new(1.0));
+    let ev = CountingLevel(std::cell::Cell::new(0));
+    let stop = ode.advance(&mut Forced::default(), &ev, 2.0).unwrap();
+    assert!(matches!(stop, Stop::Event { .. }));
+    let per_step = ode.counters().accepted as u32 + 1; // g at each step end and at the start
+    let root_evals = ev.0.get() - per_step;
+    eprintln!("{root_evals} evaluations to locate the root");
+    assert!(
+        (1..=12).contains(&root_evals),
+        "{root_evals} evaluations to locate one root"
+    );
+}

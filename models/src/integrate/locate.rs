@@ -9,8 +9,8 @@
 //! 2. counts a crossing of event `i` on `[a, b]` when `g_i(a)` has the strict "before" sign of the
 //!    requested [`Direction`] and `g_i(b)` is zero or of the other sign. A zero at the left end is
 //!    therefore never an event: a function must first move away from zero;
-//! 3. locates each crossing with the Illinois variant of regula falsi until the bracket is no
-//!    wider than `tol`, and returns the earliest. The reported time is the bracket end on the
+//! 3. locates each crossing with the Anderson–Björck variant of regula falsi until the bracket is
+//!    no wider than `tol`, and returns the earliest. The reported time is the bracket end on the
 //!    "after" side, so the returned state already satisfies the crossed condition and restarting
 //!    from it cannot fire the same crossing again.
 //!
@@ -145,9 +145,9 @@ fn earliest_in<const N: usize, E: EventFunctions<N>, P: Path<N>>(
             if !crosses(events.direction(i), g_a[i], g_hi) {
                 continue;
             }
-            illinois(events, path, i, (t_a, g_a[i]), (t_hi, g_hi), tol)
+            anderson_bjorck(events, path, i, (t_a, g_a[i]), (t_hi, g_hi), tol)
         } else {
-            illinois(events, path, i, (t_a, g_a[i]), (t_b, g_b[i]), tol)
+            anderson_bjorck(events, path, i, (t_a, g_a[i]), (t_b, g_b[i]), tol)
         };
         if best.is_none_or(|(_, t)| root < t) {
             best = Some((i, root));
@@ -172,10 +172,16 @@ fn value<const N: usize, E: EventFunctions<N>, P: Path<N>>(
     g[i]
 }
 
-/// Illinois regula falsi on `[a, b]` where `g(a)` has the strict "before" sign and `g(b)` is zero
-/// or of the other sign. Returns the "after" bracket end once the bracket is `tol` wide (or no
-/// representable point lies strictly inside).
-fn illinois<const N: usize, E: EventFunctions<N>, P: Path<N>>(
+/// Anderson–Björck regula falsi on `[a, b]` where `g(a)` has the strict "before" sign and `g(b)`
+/// is zero or of the other sign. Returns the "after" bracket end once the bracket is `tol` wide
+/// (or no representable point lies strictly inside).
+///
+/// When the same end is kept twice in a row its value is scaled by `m = 1 - f_new/f_replaced`
+/// (½ when that is not positive — the Illinois factor), which restores superlinear convergence
+/// where plain regula falsi would creep from one side. A trial point closer than `tol/2` to an
+/// end is pushed to `tol/2` inside, so once the root is pinned from one side the next point lands
+/// on the other and the bracket closes.
+fn anderson_bjorck<const N: usize, E: EventFunctions<N>, P: Path<N>>(
     events: &E,
     path: &mut P,
     i: usize,
@@ -186,31 +192,41 @@ fn illinois<const N: usize, E: EventFunctions<N>, P: Path<N>>(
     let before = fa.signum();
     // +1: `b` was replaced last, -1: `a` was replaced last.
     let mut last = 0i8;
+    let scale = |f_new: f64, f_replaced: f64| {
+        let m = 1.0 - f_new / f_replaced;
+        if m > 0.0 {
+            m
+        } else {
+            0.5
+        }
+    };
     for _ in 0..200 {
         if fb == 0.0 || b - a <= tol {
             break;
         }
+        let push = 0.5 * tol;
         let mut c = (fa * b - fb * a) / (fa - fb);
         if !(c > a && c < b) {
             c = 0.5 * (a + b);
-            if !(c > a && c < b) {
-                break;
-            }
+        }
+        c = c.clamp(a + push, b - push);
+        if !(c > a && c < b) {
+            break;
         }
         let fc = value(events, path, i, c);
         if fc * before > 0.0 {
+            if last == -1 {
+                fb *= scale(fc, fa);
+            }
             a = c;
             fa = fc;
-            if last == -1 {
-                fb *= 0.5;
-            }
             last = -1;
         } else {
+            if last == 1 {
+                fa *= scale(fc, fb);
+            }
             b = c;
             fb = fc;
-            if last == 1 {
-                fa *= 0.5;
-            }
             last = 1;
         }
     }

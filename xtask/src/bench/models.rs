@@ -153,13 +153,19 @@ impl EventFunctions<2> for Ground {
     }
 }
 
-/// A ball dropped from 1 m with restitution 0.95 (≈ 50 bounces in 30 s): event location cost.
+/// A ball dropped from 1 m with restitution 0.98: ≈ 54 bounces in 30 s, well before the bounces
+/// accumulate (at ≈ 45 s). Measures event location and restarts.
 fn bouncing_ball() -> anyhow::Result<Extra> {
     let mut ode = Dopri5::new(baseline_opts(), 0.0, Vector2::new(1.0, 0.0));
     while let Stop::Event { t, .. } = ode.advance(&mut FreeFall, &Ground, SPAN)? {
         let y = *ode.state().1;
-        ode.set_state(t, Vector2::new(y[0], -0.95 * y[1]));
+        ode.set_state(t, Vector2::new(y[0], -0.98 * y[1]));
     }
+    anyhow::ensure!(
+        ode.state().1[0] >= -1e-9,
+        "the ball fell through the ground: height {} m",
+        ode.state().1[0]
+    );
     black_box(ode.state());
     Ok(work(ode.counters()))
 }
