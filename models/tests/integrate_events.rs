@@ -427,3 +427,36 @@ fn breakpoint_at_t_end_rk4() {
         Vector2::zeros(),
     ));
 }
+
+/// A snapshot taken right at an event (fresh start pending) continues bit for bit, events
+/// included, for both a clone and a postcard round trip.
+#[test]
+fn snapshot_at_an_event_continues_bit_identically() {
+    let events = height();
+    let mut ode = dopri(0.0, Vector2::new(1.0, 0.0));
+    let Stop::Event { t, .. } = ode.advance(&mut FreeFall, &events, 10.0).unwrap() else {
+        panic!("no impact");
+    };
+    let y = *ode.state().1;
+    ode.set_state(t, Vector2::new(y[0], -0.8 * y[1]));
+    let mut copy = ode.clone();
+    let mut restored: Dopri5<2> =
+        postcard::from_bytes(&postcard::to_stdvec(&ode).unwrap()).unwrap();
+    for _ in 0..5 {
+        let mut stops = vec![];
+        for o in [&mut ode, &mut copy, &mut restored] {
+            let stop = o.advance(&mut FreeFall, &events, 10.0).unwrap();
+            let (t, y) = (o.state().0, *o.state().1);
+            o.set_state(t, Vector2::new(y[0], -0.8 * y[1]));
+            stops.push((
+                format!("{stop:?}"),
+                t.to_bits(),
+                y[0].to_bits(),
+                y[1].to_bits(),
+            ));
+        }
+        assert_eq!(stops[0], stops[1]);
+        assert_eq!(stops[0], stops[2]);
+    }
+    assert_eq!(ode.counters(), restored.counters());
+}
