@@ -15,6 +15,16 @@ use rhai::packages::{
     BasicArrayPackage, BasicMapPackage, BasicMathPackage, CorePackage, LogicPackage,
     MoreStringPackage, Package,
 };
+
+rhai::def_package! {
+    /// What a mission script may use: arithmetic, logic, maths, strings, arrays, maps and
+    /// iteration, merged into one module (each registered module is one more hash lookup
+    /// per function call, and rhai resolves functions afresh at every callback).
+    MissionPackage(_lib):
+        CorePackage, LogicPackage, BasicMathPackage, MoreStringPackage, BasicArrayPackage,
+        BasicMapPackage
+    {}
+}
 use rhai::{Dynamic, Engine, OptimizationLevel};
 
 use super::api::{self, SimHandle};
@@ -91,16 +101,7 @@ impl Watchdog {
 /// A sandboxed engine wired to `handle` (for `print`/`debug`) and its watchdog.
 pub fn engine(limits: &Limits, handle: &SimHandle) -> (Engine, Watchdog) {
     let mut engine = Engine::new_raw();
-    for pkg in [
-        CorePackage::new().as_shared_module(),
-        LogicPackage::new().as_shared_module(),
-        BasicMathPackage::new().as_shared_module(),
-        MoreStringPackage::new().as_shared_module(),
-        BasicArrayPackage::new().as_shared_module(),
-        BasicMapPackage::new().as_shared_module(),
-    ] {
-        engine.register_global_module(pkg);
-    }
+    engine.register_global_module(MissionPackage::new().as_shared_module());
     engine
         .set_optimization_level(OptimizationLevel::Simple)
         .set_strict_variables(true)
