@@ -128,3 +128,45 @@ fn simulate_case_1_rolls_continuously_with_the_built_in_controller() {
     }
     assert!(opening_sequence(&t, OPEN).len() >= 8);
 }
+
+/// Runs a mission script to 25 s; returns its results.
+fn run_mission(script: &str, name: &str) -> Table {
+    let dir = scratch(name);
+    let csv = dir.join("out.csv");
+    let out = output(
+        trrex()
+            .arg("run")
+            .arg(root().join("scripts").join(script))
+            .arg("--fmu")
+            .arg(cylinder_fmu())
+            .args(["--stop-time", "25", "--step", "0.001"])
+            .arg("--out")
+            .arg(&csv),
+    );
+    assert!(out.status.success(), "{}", text(&out));
+    Table::read(&csv).unwrap()
+}
+
+#[test]
+fn script_controller_agrees_with_the_built_in_one() {
+    // Same case, same setting: the leg events are found at communication steps (1 ms) by the
+    // script and located in time inside the FMU by the built-in controller.
+    let script = run_mission("cylinder_actuated_rolling.rhai", "agree_script");
+    let builtin = run_mission("cylinder_builtin_controller.rhai", "agree_builtin");
+    let (xs, xb) = (script.col("x"), builtin.col("x"));
+    assert_eq!(xs.len(), xb.len());
+    let (ds, db) = (*xs.last().unwrap(), *xb.last().unwrap());
+    assert!(db > 10.0, "built-in controller rolled only {db} m");
+    assert!(
+        (ds - db).abs() < 0.01 * db,
+        "script {ds} m vs built-in {db} m"
+    );
+    assert_eq!(
+        opening_sequence(&script, OPEN),
+        opening_sequence(&builtin, OPEN),
+        "same legs in the same order"
+    );
+    for t in [&script, &builtin] {
+        assert!(t.col("interference").iter().all(|&v| v == 0.0));
+    }
+}
