@@ -316,6 +316,7 @@ fn wrong_value_types_are_errors() {
 fn runaway_script_is_stopped_by_the_operation_limit() {
     let limits = Limits {
         max_operations: 100_000,
+        max_wall_time: Duration::from_secs(600), // only the operation count may stop it
         ..Limits::default()
     };
     let src = "fn on_step(sim) {\n    let n = 0;\n    loop { n += 1; }\n}\n";
