@@ -8,7 +8,7 @@
  * usage: master_harness <library.so> <guid> <resource-uri> <steps> <step-size>
  *                       <u-vr> <real-vrs,...> <int-vrs,...> <bool-vrs,...>   (lists may be "-")
  */
-#define _POSIX_C_SOURCE 199309L
+#define _POSIX_C_SOURCE 200809L
 #include <dlfcn.h>
 #include <stdarg.h>
 #include <stdio.h>
@@ -91,10 +91,10 @@ int main(int argc, char **argv) {
 
     struct timespec a, b;
     clock_gettime(CLOCK_MONOTONIC, &a);
-    double t = 0.0;
     for (long k = 0; k < steps; k++) {
-        CHECK(do_step(c, t, h, 1));
-        t = (k + 1) * h;
+        /* Communication points t_k = k h without accumulated rounding, as trrex's master. */
+        double t0 = k * h, t1 = (k + 1) * h;
+        CHECK(do_step(c, t0, t1 - t0, 1));
         if (nr) CHECK(get_real(c, rv, nr, reals));
         if (ni) CHECK(get_int(c, iv, ni, ints));
         if (nb) CHECK(get_bool(c, bv, nb, bools));
