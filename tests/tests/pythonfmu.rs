@@ -3,9 +3,10 @@
 //! `fmpy simulate` over the same stop time and step; the results must agree to 1e-12.
 //!
 //! pythonfmu's binary embeds Python but does not link libpython: it expects the host process
-//! (FMPy is a Python program) to have loaded it with global symbols. `trrex` is not a Python
-//! program, so the library is preloaded (`LD_PRELOAD=<libpython>`, the path asked from the
-//! venv's interpreter); without it the FMU is refused with an error, not a crash.
+//! (FMPy is a Python program) to have loaded it with global symbols. `trrex` sees that in the
+//! binary's dynamic section and loads the libpython of `TRREX_PYTHON` (here the venv's
+//! interpreter) itself — no `LD_PRELOAD`. When no libpython can be loaded the FMU is refused
+//! with an error naming what was tried, not a crash.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -54,22 +55,6 @@ fn venv_bin() -> PathBuf {
     bin
 }
 
-/// Path of the shared libpython of the venv's interpreter.
-fn libpython(bin: &Path) -> PathBuf {
-    let out = output(Command::new(bin.join("python")).args([
-        "-c",
-        "import os, sysconfig as s; print(os.path.join(s.get_config_var('LIBDIR'), s.get_config_var('LDLIBRARY')))",
-    ]));
-    assert!(out.status.success(), "{}", text(&out));
-    let lib = PathBuf::from(String::from_utf8_lossy(&out.stdout).trim());
-    assert!(
-        lib.extension().is_some_and(|e| e == "so") || lib.to_string_lossy().contains(".so."),
-        "the venv's Python has no shared libpython ({}): pythonfmu FMUs need one",
-        lib.display()
-    );
-    lib
-}
-
 /// Builds Lag.fmu in `dir`.
 fn build_lag(bin: &Path, dir: &Path) -> PathBuf {
     let script = dir.join("lag.py");
@@ -109,7 +94,9 @@ fn trrex_matches_fmpy_on_a_pythonfmu_fmu() {
     let trrex_csv = dir.join("trrex.csv");
     let out = output(
         trrex()
-            .env("LD_PRELOAD", libpython(&bin))
+            .env_remove("LD_PRELOAD")
+            .env_remove("TRREX_LIBPYTHON")
+            .env("TRREX_PYTHON", bin.join("python"))
             .arg("simulate")
             .arg(&fmu)
             .args(["--stop-time", stop, "--step", step, "--param", "tau=0.3"])
@@ -142,13 +129,14 @@ fn trrex_matches_fmpy_on_a_pythonfmu_fmu() {
 }
 
 #[test]
-fn pythonfmu_fmu_without_libpython_is_refused_cleanly() {
+fn pythonfmu_fmu_without_a_loadable_libpython_is_refused_cleanly() {
     let bin = venv_bin();
     let dir = scratch("pythonfmu_no_preload");
     let fmu = build_lag(&bin, &dir);
     let out = output(
         trrex()
             .env_remove("LD_PRELOAD")
+            .env("TRREX_LIBPYTHON", "/nonexistent/libpython3.so")
             .arg("simulate")
             .arg(&fmu)
             .args(["--stop-time", "0.1"])
@@ -157,8 +145,16 @@ fn pythonfmu_fmu_without_libpython_is_refused_cleanly() {
     );
     assert_eq!(out.status.code(), Some(1), "{}", text(&out));
     let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        err.contains("trrex: error:") && err.contains("Lag.so"),
-        "{err}"
-    );
+    assert_eq!(err.lines().count(), 1, "one line: {err}");
+    for part in [
+        "trrex: error:",
+        "Lag.so",
+        "Python C API",
+        // What was tried, with the dlerror() text, and how to fix it.
+        "tried /nonexistent/libpython3.so (dlopen failed",
+        "No such file or directory",
+        "TRREX_PYTHON",
+    ] {
+        assert!(err.contains(part), "missing '{part}' in: {err}");
+    }
 }

@@ -91,7 +91,9 @@ fmi2_api! {
 impl Fmi2Api {
     /// Loads the shared library at `path` (`dlopen` with `RTLD_NOW | RTLD_LOCAL`, so
     /// unresolved dependencies fail here and two FMUs cannot clash on symbol names) and
-    /// resolves the 34 functions.
+    /// resolves the 34 functions. A binary that calls the Python C API without linking
+    /// libpython (pythonfmu) gets the Python runtime loaded first (see
+    /// [`crate::fmi::python_runtime`]).
     ///
     /// # Safety
     /// Loading a library runs its initialisers: `path` must be an FMU binary the user chose
@@ -103,6 +105,11 @@ impl Fmi2Api {
                 reason: "no such file in the FMU (is there a binary for this platform?)".into(),
             });
         }
+        // pythonfmu-style binaries need the Python runtime loaded globally first.
+        crate::fmi::python_runtime::prepare_for(path).map_err(|reason| FmuError::Load {
+            path: path.to_path_buf(),
+            reason,
+        })?;
         // SAFETY: forwarded to the caller (see above).
         let library = unsafe { open(path) }.map_err(|e| FmuError::Load {
             path: path.to_path_buf(),
@@ -130,7 +137,7 @@ impl Fmi2Api {
 }
 
 /// An error with its chain of sources (`dlopen failed: <what dlerror said>`).
-fn with_sources(e: &dyn std::error::Error) -> String {
+pub(crate) fn with_sources(e: &dyn std::error::Error) -> String {
     let mut text = e.to_string();
     let mut source = e.source();
     while let Some(s) = source {

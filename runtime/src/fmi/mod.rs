@@ -5,3 +5,4 @@ pub mod archive;
 pub mod binding;
 pub mod instance;
 pub mod model_description;
+pub mod python_runtime;
