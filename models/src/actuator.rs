@@ -150,11 +150,14 @@ enum Segment {
         gd0: f64,
         g1: f64,
     },
-    /// Piston phases; after the last phase the piston rests at `p_end`.
+    /// Piston phases; after the last phase the piston rests at `p_end`, the leg at `g_end`
+    /// (the linkage inverted once here: a resting leg is asked for its angle at every
+    /// right-hand-side evaluation).
     Piston {
         phases: Vec<Phase>,
         t_end: f64,
         p_end: f64,
+        g_end: f64,
     },
 }
 
@@ -179,11 +182,15 @@ impl LegActuator {
                 gd0: 0.0,
                 g1: g,
             },
-            Profile::Piston(l) => Segment::Piston {
-                phases: vec![],
-                t_end: t0,
-                p_end: l.length(g),
-            },
+            Profile::Piston(l) => {
+                let p_end = l.length(g);
+                Segment::Piston {
+                    phases: vec![],
+                    t_end: t0,
+                    p_end,
+                    g_end: l.leg_motion(p_end, 0.0, 0.0).0,
+                }
+            }
         };
         Self {
             config,
@@ -231,6 +238,7 @@ impl LegActuator {
                     phases,
                     t_end,
                     p_end,
+                    g_end: l.leg_motion(p_end, 0.0, 0.0).0,
                 }
             }
         };
@@ -243,6 +251,7 @@ impl LegActuator {
                 phases,
                 t_end,
                 p_end,
+                ..
             } => {
                 if t >= *t_end {
                     return (*p_end, 0.0, 0.0);
@@ -276,6 +285,7 @@ impl LegActuator {
                 },
                 _,
             ) => cubic(t - t0, *t_len, *g0, *gd0, *g1),
+            (Segment::Piston { t_end, g_end, .. }, _) if t >= *t_end => (*g_end, 0.0, 0.0),
             (Segment::Piston { .. }, Profile::Piston(l)) => {
                 let (p, pd, pdd) = self.piston(t);
                 l.leg_motion(p, pd, pdd)

@@ -240,10 +240,26 @@ impl Geometry {
     /// Kinematic state of leg j relative to B in the ground frame for chassis angle `theta`
     /// (rad), rate `omega` (rad/s) and the legs' prescribed motion.
     pub fn leg_state(&self, j: usize, theta: f64, omega: f64, legs: &LegMotion) -> LegState {
+        self.leg_state_in(j, &rot(theta), theta, omega, legs)
+    }
+
+    /// [`Geometry::leg_state`] with the chassis rotation `q = R(θ)` already computed: the
+    /// right-hand side needs all four legs at one θ, so `R(θ)` is built once, and `R(σγ)` once
+    /// per leg (the same arithmetic as separate calls, so bit-identical results).
+    fn leg_state_in(
+        &self,
+        j: usize,
+        q: &Matrix2<f64>,
+        theta: f64,
+        omega: f64,
+        legs: &LegMotion,
+    ) -> LegState {
         let (g, gd, gdd) = (legs.gamma[j], legs.gamma_dot[j], legs.gamma_ddot[j]);
-        let rho = self.leg_com_chassis(j, g);
-        let (rho_d, rho_dd) = self.leg_com_chassis_rates(j, g, gd, gdd);
-        let q = rot(theta);
+        let d = rot(self.sigma * g) * self.arm[j];
+        let rho = self.hinge[j] + d;
+        let jd = perp(&d);
+        let rho_d = jd * (self.sigma * gd);
+        let rho_dd = jd * (self.sigma * gdd) - d * (gd * gd);
         let j_rho = perp(&rho);
         LegState {
             r: q * rho,
@@ -258,7 +274,8 @@ impl Geometry {
 
     /// All four leg states (see [`Geometry::leg_state`]).
     pub fn leg_states(&self, theta: f64, omega: f64, legs: &LegMotion) -> [LegState; 4] {
-        std::array::from_fn(|j| self.leg_state(j, theta, omega, legs))
+        let q = rot(theta);
+        std::array::from_fn(|j| self.leg_state_in(j, &q, theta, omega, legs))
     }
 
     /// Hinge j relative to B in the ground frame (m).

@@ -161,6 +161,19 @@ impl RoverModel<2> for NoSlip {
         dy[1] = self.dynamics(y[0], y[1], legs).theta_ddot;
     }
 
+    fn rhs_with_forces(
+        &self,
+        _t: f64,
+        y: &SVector<f64, 2>,
+        legs: &LegMotion,
+        dy: &mut SVector<f64, 2>,
+    ) -> Option<(f64, f64)> {
+        let d = self.dynamics(y[0], y[1], legs);
+        dy[0] = y[1];
+        dy[1] = d.theta_ddot;
+        Some((d.f_n, d.f_fr))
+    }
+
     fn theta_omega_x(&self, y: &SVector<f64, 2>) -> (f64, f64, f64) {
         (y[0], y[1], self.x_offset + self.geom.rw * y[0])
     }

@@ -32,6 +32,7 @@ use crate::integrate::{
 use crate::terrain::Surface;
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
+use std::cell::Cell;
 
 /// A formulation of the cylinder's equations of motion on an `N`-dimensional state.
 pub trait RoverModel<const N: usize> {
@@ -40,6 +41,19 @@ pub trait RoverModel<const N: usize> {
     fn initial_state(&self, theta: f64, omega: f64, x: f64, legs: &LegMotion) -> SVector<f64, N>;
     /// `dy/dt` at `(t, y)` for the legs' prescribed motion at `t`.
     fn rhs(&self, t: f64, y: &SVector<f64, N>, legs: &LegMotion, dy: &mut SVector<f64, N>);
+    /// [`RoverModel::rhs`] that also returns the ground forces `(F_N, F_fr)` (N) when the
+    /// formulation obtains them on the way (the no-slip model solves for them together with θ̈),
+    /// equal bit for bit to [`RoverModel::ground_forces`] at the same point; `None` otherwise.
+    fn rhs_with_forces(
+        &self,
+        t: f64,
+        y: &SVector<f64, N>,
+        legs: &LegMotion,
+        dy: &mut SVector<f64, N>,
+    ) -> Option<(f64, f64)> {
+        self.rhs(t, y, legs, dy);
+        None
+    }
     /// Chassis angle θ (rad), rate θ̇ (rad/s) and travel of B along the ground x (m).
     fn theta_omega_x(&self, y: &SVector<f64, N>) -> (f64, f64, f64);
     /// Ground forces `(F_N, F_fr)` (N): normal (positive pushing the rover off the ground) and
@@ -112,45 +126,105 @@ pub fn leg_motion(actuators: &[LegActuator; 4], t: f64) -> LegMotion {
     m
 }
 
-/// The model driven by the actuators, as an ODE system.
-struct Driven<'a, M> {
-    model: &'a M,
-    actuators: &'a [LegActuator; 4],
+/// The ground forces of the last right-hand-side evaluation, at `(t, y)`.
+///
+/// Dopri5 evaluates its last stage at the new point of every step (FSAL), where the slip event
+/// then needs the same forces again; remembering them halves the work of the event check.
+#[derive(Clone, Copy)]
+struct Forces<const N: usize> {
+    t: f64,
+    y: SVector<f64, N>,
+    f_n: f64,
+    f_fr: f64,
 }
 
-impl<const N: usize, M: RoverModel<N>> OdeSystem<N> for Driven<'_, M> {
+/// The last forces, shared by the ODE system (writer) and the event functions (reader).
+type ForceCache<const N: usize> = Cell<Option<Forces<N>>>;
+
+/// The model driven by the actuators, as an ODE system.
+struct Driven<'a, M, const N: usize> {
+    model: &'a M,
+    actuators: &'a [LegActuator; 4],
+    forces: &'a ForceCache<N>,
+}
+
+impl<const N: usize, M: RoverModel<N>> OdeSystem<N> for Driven<'_, M, N> {
     fn rhs(&mut self, t: f64, y: &SVector<f64, N>, dy: &mut SVector<f64, N>) {
-        self.model.rhs(t, y, &leg_motion(self.actuators, t), dy);
+        let legs = leg_motion(self.actuators, t);
+        if let Some((f_n, f_fr)) = self.model.rhs_with_forces(t, y, &legs, dy) {
+            self.forces.set(Some(Forces {
+                t,
+                y: *y,
+                f_n,
+                f_fr,
+            }));
+        }
     }
 }
 
 /// Controller and monitor events watched during integration.
-struct Watch<'a, M> {
+struct Watch<'a, M, const N: usize> {
     model: &'a M,
     actuators: &'a [LegActuator; 4],
     controller: &'a Controller,
     monitors: &'a Monitors,
     mu_s: f64,
+    forces: &'a ForceCache<N>,
 }
 
-impl<const N: usize, M: RoverModel<N>> EventFunctions<N> for Watch<'_, M> {
+impl<const N: usize, M: RoverModel<N>> Watch<'_, M, N> {
+    /// `(F_N, F_fr)` at `(t, y)`: from the last right-hand side if it was at this very point.
+    fn ground_forces(&self, t: f64, y: &SVector<f64, N>) -> (f64, f64) {
+        match self.forces.get() {
+            Some(f) if f.t == t && f.y == *y => (f.f_n, f.f_fr),
+            _ => {
+                let legs = leg_motion(self.actuators, t);
+                self.model.ground_forces(t, y, &legs)
+            }
+        }
+    }
+
+    /// The monitor event values, with the forces only when `need_forces` (0 otherwise: only
+    /// the slip event reads them).
+    fn monitor_values(&self, t: f64, y: &SVector<f64, N>, need_forces: bool, g: &mut [f64]) {
+        let (theta, omega, _) = self.model.theta_omega_x(y);
+        let (f_n, f_fr) = if need_forces {
+            self.ground_forces(t, y)
+        } else {
+            (0.0, 0.0)
+        };
+        let (u, du) = (
+            self.controller.progress(theta),
+            self.controller.progress(omega),
+        );
+        self.monitors
+            .event_values(u, du, theta, f_n, f_fr, self.mu_s, g);
+    }
+}
+
+impl<const N: usize, M: RoverModel<N>> EventFunctions<N> for Watch<'_, M, N> {
     fn count(&self) -> usize {
         Controller::EVENTS + monitor::COUNT
     }
 
     fn eval(&self, t: f64, y: &SVector<f64, N>, g: &mut [f64]) {
-        let (theta, omega, _) = self.model.theta_omega_x(y);
+        let (theta, _, _) = self.model.theta_omega_x(y);
         self.controller
             .event_values(theta, &mut g[..Controller::EVENTS]);
-        let legs = leg_motion(self.actuators, t);
-        let (f_n, f_fr) = self.model.ground_forces(t, y, &legs);
-        let (u, du) = (
-            self.controller.progress(theta),
-            self.controller.progress(omega),
-        );
-        let g_mon = &mut g[Controller::EVENTS..];
-        self.monitors
-            .event_values(u, du, theta, f_n, f_fr, self.mu_s, g_mon);
+        self.monitor_values(t, y, true, &mut g[Controller::EVENTS..]);
+    }
+
+    fn eval_one(&self, t: f64, y: &SVector<f64, N>, i: usize) -> f64 {
+        if i < Controller::EVENTS {
+            let mut g = [0.0; Controller::EVENTS];
+            let (theta, _, _) = self.model.theta_omega_x(y);
+            self.controller.event_values(theta, &mut g);
+            g[i]
+        } else {
+            let mut g = [0.0; monitor::COUNT];
+            self.monitor_values(t, y, i == monitor::SLIP_EVENT, &mut g);
+            g[i - Controller::EVENTS]
+        }
     }
 
     fn direction(&self, i: usize) -> Direction {
@@ -307,9 +381,11 @@ impl<const N: usize, M: RoverModel<N>> Runner<M, N> {
                 }
             }
             let stop = {
+                let forces = Cell::new(None);
                 let mut sys = Driven {
                     model: &self.model,
                     actuators: &self.actuators,
+                    forces: &forces,
                 };
                 let watch = Watch {
                     model: &self.model,
@@ -317,6 +393,7 @@ impl<const N: usize, M: RoverModel<N>> Runner<M, N> {
                     controller: &self.controller,
                     monitors: &self.monitors,
                     mu_s: self.surface.mu_s,
+                    forces: &forces,
                 };
                 self.stepper.advance(&mut sys, &watch, t_stop)?
             };

@@ -22,7 +22,9 @@
 //! branch before the switch; the caller then changes branch and calls [`Dopri5::restart`].
 
 use super::locate::{self, Path};
-use super::{left_limit, Counters, EventFunctions, IntegrationError, OdeSystem, Stop};
+use super::{
+    left_limit, scratch, Counters, EventFunctions, IntegrationError, OdeSystem, Stop, SMALL_EVENTS,
+};
 use nalgebra::SVector;
 
 /// Tolerances and step limits.
@@ -301,9 +303,13 @@ impl<const N: usize> Dopri5<N> {
         if self.h <= 0.0 {
             self.h = self.initial_step(sys, &k1, t_end - self.t);
         }
-        let mut g_left = vec![0.0; events.count()];
-        events.eval(self.t, &self.y, &mut g_left);
-        let mut g_right = g_left.clone();
+        let m = events.count();
+        let (mut stack_l, mut stack_r) = ([0.0; SMALL_EVENTS], [0.0; SMALL_EVENTS]);
+        let (mut heap_l, mut heap_r) = (Vec::new(), Vec::new());
+        let mut g_left = scratch(m, &mut stack_l, &mut heap_l);
+        events.eval(self.t, &self.y, g_left);
+        let mut g_right = scratch(m, &mut stack_r, &mut heap_r);
+        g_right.copy_from_slice(g_left);
         let mut steps = 0usize;
         // Consecutive trial steps with non-finite values (an underflow after them is reported as
         // the non-finite value it is).
@@ -366,12 +372,12 @@ impl<const N: usize> Dopri5<N> {
                 t_left: self.t,
                 t_right: t_new,
                 y_right: &trial.y_new,
-                g_left: &g_left,
+                g_left,
                 fresh: self.fresh,
                 tol: self.opts.event_tol,
                 samples: self.event_samples,
             };
-            let found = locate::scan(events, &mut &dense, &step, &mut g_right);
+            let found = locate::scan(events, &mut &dense, &step, g_right);
             self.dense = Some(dense);
             self.fresh = false;
             if let Some(ev) = found {

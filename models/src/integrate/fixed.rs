@@ -21,7 +21,9 @@
 //! is consistent with the trajectory the integrator follows.
 
 use super::locate::{self, Path};
-use super::{left_limit, Counters, EventFunctions, IntegrationError, OdeSystem, Stop};
+use super::{
+    left_limit, scratch, Counters, EventFunctions, IntegrationError, OdeSystem, Stop, SMALL_EVENTS,
+};
 use nalgebra::SVector;
 
 /// Default absolute time tolerance on located events (s).
@@ -147,9 +149,13 @@ impl<const N: usize> FixedStep<N> {
         let n = ((span / self.h) * (1.0 - 1e-9)).ceil().max(1.0);
         let h = span / n;
         let n = n as u64;
-        let mut g_left = vec![0.0; events.count()];
-        events.eval(self.t, &self.y, &mut g_left);
-        let mut g_right = g_left.clone();
+        let m = events.count();
+        let (mut stack_l, mut stack_r) = ([0.0; SMALL_EVENTS], [0.0; SMALL_EVENTS]);
+        let (mut heap_l, mut heap_r) = (Vec::new(), Vec::new());
+        let mut g_left = scratch(m, &mut stack_l, &mut heap_l);
+        events.eval(self.t, &self.y, g_left);
+        let mut g_right = scratch(m, &mut stack_r, &mut heap_r);
+        g_right.copy_from_slice(g_left);
         for k in 1..=n {
             let t_right = if k == n { t_end } else { t0 + k as f64 * h };
             let mut k1 = SVector::zeros();
@@ -172,12 +178,12 @@ impl<const N: usize> FixedStep<N> {
                 t_left: self.t,
                 t_right,
                 y_right: &y_new,
-                g_left: &g_left,
+                g_left,
                 fresh: self.fresh,
                 tol: self.event_tol,
                 samples: 1,
             };
-            let found = locate::scan(events, &mut path, &step, &mut g_right);
+            let found = locate::scan(events, &mut path, &step, g_right);
             self.counters.rhs_evals += path.rhs_evals;
             self.counters.accepted += 1;
             self.fresh = false;

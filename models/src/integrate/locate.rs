@@ -19,7 +19,7 @@
 //! of the wrong sign) at the initial point is ignored, like ode45 does, while a function that
 //! leaves zero and comes back within the first step is still caught.
 
-use super::{Direction, EventFunctions};
+use super::{scratch, Direction, EventFunctions, SMALL_EVENTS};
 use nalgebra::SVector;
 
 /// The solution inside one step, evaluated on demand.
@@ -84,12 +84,14 @@ pub(crate) fn scan<const N: usize, E: EventFunctions<N>, P: Path<N>>(
     if m == 0 {
         return None;
     }
-    let mut g_a = vec![0.0; m];
+    let (mut stack_a, mut stack_b) = ([0.0; SMALL_EVENTS], [0.0; SMALL_EVENTS]);
+    let (mut heap_a, mut heap_b) = (Vec::new(), Vec::new());
+    let mut g_a = scratch(m, &mut stack_a, &mut heap_a);
     let mut t_a = step.t_left;
     if step.fresh {
         let t_probe = step.t_left + fresh_offset(step.t_left, step.tol);
         if t_probe < step.t_right {
-            events.eval(t_probe, &path.at(t_probe), &mut g_a);
+            events.eval(t_probe, &path.at(t_probe), g_a);
             t_a = t_probe;
         }
         // else: a step shorter than the offset; the zero left values mean "no sign yet".
@@ -98,7 +100,7 @@ pub(crate) fn scan<const N: usize, E: EventFunctions<N>, P: Path<N>>(
     }
     let samples = step.samples.max(1);
     let width = step.t_right - step.t_left;
-    let mut g_b = vec![0.0; m];
+    let mut g_b = scratch(m, &mut stack_b, &mut heap_b);
     for k in 1..=samples {
         let t_b = if k == samples {
             step.t_right
@@ -113,15 +115,15 @@ pub(crate) fn scan<const N: usize, E: EventFunctions<N>, P: Path<N>>(
         } else {
             path.at(t_b)
         };
-        events.eval(t_b, &y_b, &mut g_b);
-        if let Some(found) = earliest_in(events, path, (t_a, &g_a), (t_b, &g_b, &y_b), step.tol) {
+        events.eval(t_b, &y_b, g_b);
+        if let Some(found) = earliest_in(events, path, (t_a, g_a), (t_b, g_b, &y_b), step.tol) {
             return Some(found);
         }
         std::mem::swap(&mut g_a, &mut g_b);
         t_a = t_b;
     }
     // After the loop `g_a` holds the values at `t_right` (the last sub-interval always runs).
-    g_right.copy_from_slice(&g_a);
+    g_right.copy_from_slice(g_a);
     None
 }
 
@@ -167,9 +169,7 @@ fn value<const N: usize, E: EventFunctions<N>, P: Path<N>>(
     i: usize,
     t: f64,
 ) -> f64 {
-    let mut g = vec![0.0; events.count()];
-    events.eval(t, &path.at(t), &mut g);
-    g[i]
+    events.eval_one(t, &path.at(t), i)
 }
 
 /// Anderson–Björck regula falsi on `[a, b]` where `g(a)` has the strict "before" sign and `g(b)`

@@ -61,8 +61,34 @@ pub trait EventFunctions<const N: usize> {
     fn count(&self) -> usize;
     /// Evaluates all event functions at `(t, y)` into `g` (length `count()`).
     fn eval(&self, t: f64, y: &SVector<f64, N>, g: &mut [f64]);
+    /// Event function `i` alone at `(t, y)`: root finding needs only the function it locates.
+    /// Must equal `g[i]` from [`EventFunctions::eval`] bit for bit; the default evaluates all.
+    fn eval_one(&self, t: f64, y: &SVector<f64, N>, i: usize) -> f64 {
+        let mut stack = [0.0; SMALL_EVENTS];
+        let mut heap = Vec::new();
+        let g = scratch(self.count(), &mut stack, &mut heap);
+        self.eval(t, y, g);
+        g[i]
+    }
     /// The crossing direction that triggers event `i`.
     fn direction(&self, i: usize) -> Direction;
+}
+
+/// Event counts up to this use stack buffers (no allocation per step or root-finding iteration).
+pub(crate) const SMALL_EVENTS: usize = 32;
+
+/// A zeroed buffer of `m` values: on the stack when `m` ≤ [`SMALL_EVENTS`], else in `heap`.
+pub(crate) fn scratch<'a>(
+    m: usize,
+    stack: &'a mut [f64; SMALL_EVENTS],
+    heap: &'a mut Vec<f64>,
+) -> &'a mut [f64] {
+    if m <= SMALL_EVENTS {
+        &mut stack[..m]
+    } else {
+        heap.resize(m, 0.0);
+        heap.as_mut_slice()
+    }
 }
 
 /// No events.
