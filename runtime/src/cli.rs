@@ -18,6 +18,7 @@ use crate::error::MasterError;
 use crate::fmi::archive::ExtractedFmu;
 use crate::fmi::instance::Fmu;
 use crate::fmi::model_description::{ModelDescription, Variable};
+use crate::inputs::{InputFeeder, InputTable};
 use crate::master::{Experiment, Master, MasterOptions, RunSummary, Supervisor};
 use crate::plot::plot_svg;
 use crate::results::{CsvWriter, Recording, ResultSink, Tee};
@@ -81,6 +82,10 @@ pub struct RunArgs {
     /// Set an input (held constant unless a script changes it): name=value (repeatable).
     #[arg(long = "input", value_name = "NAME=VALUE")]
     pub inputs: Vec<String>,
+    /// Time-varying inputs: a CSV with a "time" column and one column per input (FMPy's
+    /// format; Reals interpolated linearly, Integers/Booleans held; a repeated time is a jump).
+    #[arg(long, value_name = "FILE.csv")]
+    pub input_file: Option<PathBuf>,
     /// Variables to record, comma separated [default: all outputs].
     #[arg(long, value_delimiter = ',')]
     pub record: Vec<String>,
@@ -191,6 +196,16 @@ fn simulate(fmu_path: &Path, script: Option<&Path>, run: &RunArgs) -> Result<i32
         let (n, v) = split_assignment(a, "value")?;
         master.set_value(&n, &v)?;
     }
+    let feeder =
+        match &run.input_file {
+            Some(path) => {
+                let table = InputTable::from_path(path)?;
+                Some(InputFeeder::bind(table, &mut master).map_err(|e| {
+                    MasterError::Config(format!("input file {}: {e}", path.display()))
+                })?)
+            }
+            None => None,
+        };
     if !run.record.is_empty() {
         master.record(&run.record)?;
     }
@@ -210,7 +225,12 @@ fn simulate(fmu_path: &Path, script: Option<&Path>, run: &RunArgs) -> Result<i32
     install_interrupt_handler(interrupt.clone());
     let mut csv = CsvWriter::create(&out)?;
     let mut rec = Recording::default();
-    let sup = mission.as_mut().map(|m| m as &mut dyn Supervisor);
+    let inner = mission.as_mut().map(|m| m as &mut dyn Supervisor);
+    let mut feeder = feeder.map(|f| f.with_inner(inner));
+    let sup = match feeder.as_mut() {
+        Some(f) => Some(f as &mut dyn Supervisor),
+        None => mission.as_mut().map(|m| m as &mut dyn Supervisor),
+    };
     let mut progress = Progress::new(&exp);
     let result = if plot.is_some() {
         let mut tee = Tee {

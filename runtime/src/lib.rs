@@ -4,6 +4,7 @@
 pub mod cli;
 pub mod error;
 pub mod fmi;
+pub mod inputs;
 pub mod master;
 pub mod plot;
 pub mod results;

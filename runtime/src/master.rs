@@ -407,6 +407,39 @@ impl Master {
         Ok(())
     }
 
+    /// Resolves an input for a time table (`--input-file`): unknown names get close-match
+    /// suggestions; non-inputs, Strings and inputs connected to an output are refused.
+    /// Returns the handle and whether the input is discrete (held piecewise constant: every
+    /// Integer and Boolean, and Reals of variability other than continuous).
+    pub fn input_variable(&self, name: &str) -> Result<(VarRef, bool), MasterError> {
+        let v = self.lookup(name)?;
+        let var = self.var(v);
+        let full = self.name_of(v);
+        if var.causality != Causality::Input {
+            return Err(MasterError::NotSettable {
+                name: full,
+                reason: format!(
+                    "it is not an input (causality {:?}); an input file drives inputs only",
+                    var.causality
+                ),
+            });
+        }
+        if v.ty == VarType::String {
+            return Err(MasterError::NotSettable {
+                name: full,
+                reason: "it is a String input, which a time table cannot drive".into(),
+            });
+        }
+        if self.connections.iter().any(|&(_, t)| t == v) {
+            return Err(MasterError::NotSettable {
+                name: full,
+                reason: "it is connected to an output".into(),
+            });
+        }
+        let discrete = v.ty != VarType::Real || var.variability != Variability::Continuous;
+        Ok((v, discrete))
+    }
+
     /// Gives a parameter or input a value before initialization, from text parsed as the
     /// variable's type (`Crr=0.0175`, `actuate=true`).
     pub fn set_value(&mut self, name: &str, text: &str) -> Result<(), MasterError> {
