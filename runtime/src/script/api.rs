@@ -7,8 +7,9 @@
 //! Variable names are resolved once and cached by name, so `sim.get("theta")` in `on_step`
 //! costs a hash lookup plus the master's cached read: no allocation after the first step.
 
+use std::cell::{RefCell, RefMut};
 use std::collections::HashMap;
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::rc::Rc;
 
 use rhai::{Dynamic, Engine, EvalAltResult, ImmutableString, Position};
 
@@ -27,11 +28,6 @@ fn fail<T>(msg: impl Into<String>) -> Rr<T> {
 
 /// Raw pointer to the master's `SimAccess`, valid only while a [`Binding`] lives.
 struct SimPtr(*mut (dyn SimAccess + 'static));
-
-// SAFETY: the pointer is only dereferenced on the thread running the callback, while the
-// `Binding` that set it (holding the unique `&mut dyn SimAccess`) is alive; rhai's `sync`
-// feature merely requires the type to be `Send` to be stored in a `Dynamic`.
-unsafe impl Send for SimPtr {}
 
 /// Everything the script-side functions share with the [`super::Mission`].
 pub struct Ctx {
@@ -168,13 +164,17 @@ fn to_text(name: &str, value: &Dynamic) -> Rr<String> {
 }
 
 /// The `sim` object of the scripts: a shared handle on the mission's [`Ctx`].
+///
+/// `Rc<RefCell>`, not `Arc<Mutex>`: a mission runs on one thread (rhai is built without
+/// `sync`), and every registered function borrows the context, so a lock would be paid at
+/// every `sim.…` call.
 #[derive(Clone)]
-pub struct SimHandle(pub Arc<Mutex<Ctx>>);
+pub struct SimHandle(pub Rc<RefCell<Ctx>>);
 
 impl SimHandle {
     /// A fresh context with nothing bound.
     pub fn new() -> Self {
-        Self(Arc::new(Mutex::new(Ctx {
+        Self(Rc::new(RefCell::new(Ctx {
             sim: None,
             vars: HashMap::new(),
             known_names: Vec::new(),
@@ -186,10 +186,10 @@ impl SimHandle {
         })))
     }
 
-    /// Locks the context (a poisoned lock only means an earlier callback panicked: the data
-    /// is still consistent because every mutation is a single assignment).
-    pub fn lock(&self) -> MutexGuard<'_, Ctx> {
-        self.0.lock().unwrap_or_else(|e| e.into_inner())
+    /// Borrows the context. Borrows never nest: each registered function takes one for its
+    /// own duration and calls nothing that could re-enter the script.
+    pub fn lock(&self) -> RefMut<'_, Ctx> {
+        self.0.borrow_mut()
     }
 }
 
@@ -249,6 +249,19 @@ fn register_clock(engine: &mut Engine) {
 fn register_io(engine: &mut Engine) {
     engine
         .register_fn("get", |s: &mut SimHandle, name: &str| s.lock().get(name))
+        // One overload per value type a script writes: rhai finds an exact signature with a
+        // single lookup, while a `Dynamic` parameter costs it extra lookups at every call
+        // (the resolution cache does not survive between callbacks). The `Dynamic` version
+        // stays for the other types, so they get the typed error message.
+        .register_fn("set", |s: &mut SimHandle, name: &str, x: f64| {
+            s.lock().set(name, Dynamic::from_float(x))
+        })
+        .register_fn("set", |s: &mut SimHandle, name: &str, i: i64| {
+            s.lock().set(name, Dynamic::from_int(i))
+        })
+        .register_fn("set", |s: &mut SimHandle, name: &str, b: bool| {
+            s.lock().set(name, Dynamic::from_bool(b))
+        })
         .register_fn("set", |s: &mut SimHandle, name: &str, value: Dynamic| {
             s.lock().set(name, value)
         })

@@ -7,8 +7,8 @@
 //! expression depth, data sizes and wall time, so a runaway script ends with an error instead
 //! of hanging the run.
 
-use std::sync::atomic::{AtomicU64, Ordering};
-use std::sync::Arc;
+use std::cell::Cell;
+use std::rc::Rc;
 use std::time::{Duration, Instant};
 
 use rhai::packages::{
@@ -71,7 +71,7 @@ const CLOCK_EVERY: u64 = 1024;
 pub struct Watchdog {
     epoch: Instant,
     /// Nanoseconds since `epoch` when the running callback must end (`u64::MAX`: none).
-    deadline_ns: Arc<AtomicU64>,
+    deadline_ns: Rc<Cell<u64>>,
     limit: Duration,
 }
 
@@ -79,7 +79,7 @@ impl Watchdog {
     fn new(limit: Duration) -> Self {
         Self {
             epoch: Instant::now(),
-            deadline_ns: Arc::new(AtomicU64::new(u64::MAX)),
+            deadline_ns: Rc::new(Cell::new(u64::MAX)),
             limit,
         }
     }
@@ -87,14 +87,12 @@ impl Watchdog {
     /// Starts the clock for one callback.
     pub fn arm(&self) {
         let end = self.epoch.elapsed() + self.limit;
-        self.deadline_ns.store(
-            end.as_nanos().min(u64::MAX as u128) as u64,
-            Ordering::Relaxed,
-        );
+        self.deadline_ns
+            .set(end.as_nanos().min(u64::MAX as u128) as u64);
     }
 
     fn expired(&self) -> bool {
-        self.epoch.elapsed().as_nanos() as u64 > self.deadline_ns.load(Ordering::Relaxed)
+        self.epoch.elapsed().as_nanos() as u64 > self.deadline_ns.get()
     }
 }
 
