@@ -71,7 +71,8 @@ impl Linkage {
         let ab = self.a * self.b;
         let c = ((self.a * self.a + self.b * self.b - p * p) / (2.0 * ab)).clamp(-1.0, 1.0);
         let psi = c.acos();
-        let s = psi.sin().max(1e-9);
+        // sin ψ from cos ψ (ψ ∈ [0, π], so sin ψ ≥ 0): one transcendental call less per leg.
+        let s = ((1.0 - c) * (1.0 + c)).sqrt().max(1e-9);
         let psi_d = p * pd / (ab * s);
         let psi_dd = (p * pdd + pd * pd - ab * c * psi_d * psi_d) / (ab * s);
         (psi - self.psi_closed, psi_d, psi_dd)

@@ -148,6 +148,24 @@ impl LegState {
     }
 }
 
+/// Sums over the four legs of their CoM kinematics relative to B in the **chassis** frame
+/// ([`Geometry::leg_sums`]); with `ρ_j` the CoM position and `α_j` its acceleration at θ̈ = 0
+/// (`ρ̈ + 2θ̇ Jρ̇ − θ̇² ρ`). The part per unit θ̈ is `J ρ_j`, so its sum is `J Σρ` and
+/// `ρ × Jρ = |ρ|²`.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LegSums {
+    /// `Σ ρ_j` (m).
+    pub rho: Vec2,
+    /// `Σ α_j` (m/s²).
+    pub a_free: Vec2,
+    /// `Σ |ρ_j|²` (m²).
+    pub rho_sq: f64,
+    /// `Σ ρ_j × α_j` (m²/s²).
+    pub rho_cross_a_free: f64,
+    /// `Σ γ̈_j` (rad/s²).
+    pub gamma_ddot: f64,
+}
+
 /// Precomputed geometry and mass properties of one rover.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Geometry {
@@ -276,6 +294,42 @@ impl Geometry {
     pub fn leg_states(&self, theta: f64, omega: f64, legs: &LegMotion) -> [LegState; 4] {
         let q = rot(theta);
         std::array::from_fn(|j| self.leg_state_in(j, &q, theta, omega, legs))
+    }
+
+    /// The four legs' contributions to the no-slip equations, summed in the chassis frame for
+    /// rate `omega` (rad/s) and the legs' prescribed motion (see [`LegSums`]). They do not
+    /// depend on θ: the ground-frame sums are these turned by `R(θ)`, and the cross products
+    /// are the same in either frame, so the right-hand side needs one rotation instead of one
+    /// per leg and vector.
+    pub fn leg_sums(&self, omega: f64, legs: &LegMotion) -> LegSums {
+        let arms = std::array::from_fn(|j| self.turned_arm(j, legs.gamma[j]));
+        self.leg_sums_with_arms(omega, legs, &arms)
+    }
+
+    /// Leg j's hinge → CoM arm in the chassis frame at opening angle `gamma`, `R(σγ) d_j` (m).
+    pub fn turned_arm(&self, j: usize, gamma: f64) -> Vec2 {
+        rot(self.sigma * gamma) * self.arm[j]
+    }
+
+    /// [`Geometry::leg_sums`] with the turned arms `arms[j] = turned_arm(j, γ_j)` given (a
+    /// caller that sees the same γ_j again, a leg at rest, keeps them and saves the sine and
+    /// cosine).
+    pub fn leg_sums_with_arms(&self, omega: f64, legs: &LegMotion, arms: &[Vec2; 4]) -> LegSums {
+        let mut sums = LegSums::default();
+        for (j, &d) in arms.iter().enumerate() {
+            let (gd, gdd) = (legs.gamma_dot[j], legs.gamma_ddot[j]);
+            let rho = self.hinge[j] + d;
+            let jd = perp(&d);
+            let rho_d = jd * (self.sigma * gd);
+            let rho_dd = jd * (self.sigma * gdd) - d * (gd * gd);
+            let a_free = rho_dd + perp(&rho_d) * (2.0 * omega) - rho * (omega * omega);
+            sums.rho += rho;
+            sums.a_free += a_free;
+            sums.rho_sq += rho.norm_squared();
+            sums.rho_cross_a_free += cross(&rho, &a_free);
+            sums.gamma_ddot += gdd;
+        }
+        sums
     }
 
     /// Hinge j relative to B in the ground frame (m).

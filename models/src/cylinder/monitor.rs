@@ -79,8 +79,10 @@ impl Latch {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Monitors {
     cfg: MonitorConfig,
-    /// Chassis angles θ_s at which the contact passes a hinge, i.e. a span boundary (rad).
-    boundaries: [f64; 4],
+    /// `(sin, cos)` of half of each chassis angle θ_s at which the contact passes a hinge, i.e.
+    /// a span boundary, so the boundary events need one `sin_cos` of θ/2 per evaluation instead
+    /// of four sines.
+    half_boundaries: [(f64, f64); 4],
     /// Spans (chassis angle) of the legs.
     spans: [(f64, f64); 4],
     /// Slip latched.
@@ -117,11 +119,11 @@ impl Monitors {
     /// Monitors for the rover `geom`.
     pub fn new(cfg: MonitorConfig, geom: &Geometry) -> Self {
         let spans: [(f64, f64); 4] = std::array::from_fn(|j| geom.leg_span_chassis(j));
-        let boundaries =
+        let boundaries: [f64; 4] =
             std::array::from_fn(|j| FRAC_PI_2 - geom.hinge[j].y.atan2(geom.hinge[j].x));
         Self {
             cfg,
-            boundaries,
+            half_boundaries: boundaries.map(|b| (0.5 * b).sin_cos()),
             spans,
             slip: Latch::default(),
             interference: Latch::default(),
@@ -170,8 +172,10 @@ impl Monitors {
             Some((u_ref, _)) => (u - (u_ref + self.cfg.stall_progress), du),
             None => (-1.0, 1.0),
         };
-        for (k, b) in self.boundaries.iter().enumerate() {
-            g[3 + k] = (0.5 * (theta - b)).sin();
+        // sin((θ − θ_s)/2) = sin(θ/2) cos(θ_s/2) − cos(θ/2) sin(θ_s/2)
+        let (s, c) = (0.5 * theta).sin_cos();
+        for (k, (sb, cb)) in self.half_boundaries.iter().enumerate() {
+            g[3 + k] = s * cb - c * sb;
         }
     }
 

@@ -44,12 +44,13 @@
 //! separately coded Jacobians, exact complex-step derivatives) lives in `tests/cylinder_noslip.rs`
 //! and agrees to ~1e-15 (relative) on random states; the test asserts 1e-9.
 
-use super::geometry::{cross, Geometry, LegMotion, Vec2};
+use super::geometry::{cross, perp, rot, Geometry, LegMotion, Vec2};
 use super::sim::{RoverModel, Stepper};
 use crate::integrate::{Dopri5, Dopri5Options};
 use crate::terrain::Surface;
 use nalgebra::SVector;
 use serde::{Deserialize, Serialize};
+use std::cell::Cell;
 
 /// Default θ̇_trigger of the smoothed rolling-resistance sign (rad/s).
 pub const THETA_DOT_TRIGGER: f64 = 1e-3;
@@ -67,6 +68,27 @@ pub struct NoSlip {
     pub x_offset: f64,
     /// Integrator options.
     pub options: Dopri5Options,
+    /// The legs' turned arms for the last opening angles seen (a pure memo: not state).
+    #[serde(skip)]
+    arms: Cell<ArmMemo>,
+}
+
+/// `R(σγ_j) d_j` for the last γ_j of each leg: most legs rest at a fixed angle through many
+/// right-hand sides, and this saves their sine and cosine. Keyed by the exact angle, so a hit
+/// returns exactly what recomputing would.
+#[derive(Clone, Copy, Debug)]
+struct ArmMemo {
+    gamma: [f64; 4],
+    arm: [Vec2; 4],
+}
+
+impl Default for ArmMemo {
+    fn default() -> Self {
+        Self {
+            gamma: [f64::NAN; 4], // matches no angle
+            arm: [Vec2::zeros(); 4],
+        }
+    }
 }
 
 /// Solution of the no-slip equations at one instant.
@@ -96,29 +118,33 @@ impl NoSlip {
                 h_max: 0.05,
                 ..Dopri5Options::default()
             },
+            arms: Cell::default(),
         }
     }
 
     /// Solves `A θ̈ = b`, then recovers F_N and F_fr (module docs).
+    ///
+    /// The leg sums are taken in the chassis frame ([`Geometry::leg_sums`]) and turned once:
+    /// `Σ a_j = R(θ) Σα_j`, `Σ a_j¹ = R(θ) J Σρ_j`, `Σ r_j,y = (R(θ) Σρ_j)_y`,
+    /// `Σ r_j × a_j¹ = Σ|ρ_j|²`, `Σ r_j × g⃗ = Σρ_j × R(θ)ᵀ g⃗`, `Σ r_j × a_j⁰ = Σ ρ_j × α_j`.
     pub fn dynamics(&self, theta: f64, omega: f64, legs: &LegMotion) -> Dynamics {
         let g = &self.geom;
         let grav = Vec2::from(self.surface.gravity());
         let (ml, m_tot, rw) = (g.ml, g.total_mass(), g.rw);
         let s = self.surface.crr * (omega / self.theta_dot_trigger).tanh();
-        let states = g.leg_states(theta, omega, legs);
-        let sum_a0: Vec2 = states.iter().map(|l| l.a_free).sum();
-        let sum_a1: Vec2 = states.iter().map(|l| l.a_per_thddot).sum();
+        let sums = g.leg_sums_with_arms(omega, legs, &self.turned_arms(legs));
+        let q = rot(theta);
+        let sum_r = q * sums.rho;
+        let sum_a0 = q * sums.a_free;
+        let sum_a1 = perp(&sum_r);
+        let grav_chassis = q.transpose() * grav;
         let n0 = m_tot * grav.y - ml * sum_a0.y;
         let n1 = -ml * sum_a1.y;
         let fr0 = ml * sum_a0.x - m_tot * grav.x + s * n0;
         let fr1 = m_tot * rw + ml * sum_a1.x + s * n1;
-        let mut a = g.izb + 4.0 * g.izc + rw * fr1;
-        let mut b = -rw * fr0;
-        for (j, l) in states.iter().enumerate() {
-            a += ml * (cross(&l.r, &l.a_per_thddot) - rw * l.r.y);
-            b += ml * (cross(&l.r, &grav) - cross(&l.r, &l.a_free))
-                - g.izc * g.sigma * legs.gamma_ddot[j];
-        }
+        let a = g.izb + 4.0 * g.izc + rw * fr1 + ml * (sums.rho_sq - rw * sum_r.y);
+        let b = -rw * fr0 + ml * (cross(&sums.rho, &grav_chassis) - sums.rho_cross_a_free)
+            - g.izc * g.sigma * sums.gamma_ddot;
         let theta_ddot = b / a;
         let f_n = n0 + n1 * theta_ddot;
         Dynamics {
@@ -127,6 +153,20 @@ impl NoSlip {
             f_fr: fr0 + fr1 * theta_ddot,
             f_rr: -s * f_n,
         }
+    }
+
+    /// The legs' turned arms at their current opening angles, from the memo where it holds.
+    fn turned_arms(&self, legs: &LegMotion) -> [Vec2; 4] {
+        let mut memo = self.arms.get();
+        for j in 0..4 {
+            let gamma = legs.gamma[j];
+            if memo.gamma[j].to_bits() != gamma.to_bits() {
+                memo.gamma[j] = gamma;
+                memo.arm[j] = self.geom.turned_arm(j, gamma);
+            }
+        }
+        self.arms.set(memo);
+        memo.arm
     }
 
     /// Kinetic energy (J) at `(θ, θ̇)` with the legs' motion.
