@@ -1,5 +1,8 @@
-//! SVG plot of a [`Recording`]: one panel per physical unit (variables sharing a unit share
-//! a panel and its y axis), Booleans together in a 0/1 panel, time on a common x axis.
+//! SVG plot of a [`Recording`], time on a common x axis. Panels group variable families:
+//! the columns whose names differ only by an array index (`leg[1].gamma` … `leg[4].gamma`)
+//! always share one; families of the same unit share one only while their magnitudes (peak
+//! |value|) stay within 10x of each other, so thousands of degrees of chassis angle do not
+//! flatten tens of degrees of leg angles. Booleans share one 0/1 step panel.
 //!
 //! Values are shown in the variable's display unit when the model declares one (an angle in
 //! `rad` with display unit `deg` is plotted in degrees), the axis label says which unit.
@@ -23,43 +26,160 @@ struct Panel {
     series: Vec<(usize, String)>,
 }
 
-/// Groups the columns into panels, keeping the order of first appearance.
-fn panels(rec: &Recording) -> Vec<Panel> {
-    let mut out: Vec<(String, Panel)> = Vec::new();
-    // Labels get the variable names once the grouping is known (see `name_labels`).
-    for (j, c) in rec.columns.iter().enumerate() {
-        let (key, label, scale) = if c.boolean {
-            ("<bool>".to_string(), "flag (0/1)".to_string(), (1.0, 0.0))
-        } else if let Some((name, factor, offset)) = &c.display {
-            (format!("d:{name}"), format!("[{name}]"), (*factor, *offset))
-        } else if let Some(u) = &c.unit {
-            (format!("u:{u}"), format!("[{u}]"), (1.0, 0.0))
-        } else {
-            // Without a unit nothing says two variables are comparable: one panel each.
-            (format!("n:{j}"), format!("{} [-]", c.name), (1.0, 0.0))
+/// Largest ratio of magnitudes (peak |value| in display units) of the families sharing a
+/// panel: beyond it the smaller signals would be flat lines at the bottom of the axis.
+const MAX_MAGNITUDE_RATIO: f64 = 10.0;
+
+/// A variable family: the columns whose names differ only by array indices
+/// (`leg[1].gamma` … `leg[4].gamma`), which always share a panel.
+struct Family {
+    /// What makes families comparable: same display unit (or unit); `None` for unitless
+    /// columns, which are never merged with another family.
+    unit_key: Option<String>,
+    y_unit: String,
+    scale: (f64, f64),
+    label: String,
+    series: Vec<(usize, String)>,
+    /// Peak |value| over the family's series, display units.
+    magnitude: f64,
+}
+
+/// `leg[3].gamma` → `leg[*].gamma` (also `a.leg[2].x`, `m[1,2]`).
+fn family_name(name: &str) -> String {
+    let mut out = String::with_capacity(name.len());
+    let mut rest = name;
+    while let Some(open) = rest.find('[') {
+        let Some(close) = rest[open..].find(']') else {
+            break;
         };
-        match out.iter_mut().find(|(k, _)| *k == key) {
-            Some((_, p)) => p.series.push((j, c.name.clone())),
-            None => out.push((
-                key,
-                Panel {
-                    y_label: label,
+        let inside = &rest[open + 1..open + close];
+        out += &rest[..open];
+        if !inside.is_empty() && inside.chars().all(|c| c.is_ascii_digit() || c == ',') {
+            out += "[*]";
+        } else {
+            out += &rest[open..=open + close];
+        }
+        rest = &rest[open + close + 1..];
+    }
+    out + rest
+}
+
+/// Groups the columns into panels, keeping the order of first appearance: Booleans share one
+/// 0/1 panel; each family is kept together; families of one unit share a panel while their
+/// magnitudes stay within [`MAX_MAGNITUDE_RATIO`] of each other.
+fn panels(rec: &Recording) -> Vec<Panel> {
+    let mut flags: Option<(usize, Panel)> = None;
+    let mut families: Vec<(usize, Family)> = Vec::new();
+    for (j, c) in rec.columns.iter().enumerate() {
+        if c.boolean {
+            flags
+                .get_or_insert_with(|| {
+                    (
+                        j,
+                        Panel {
+                            y_label: "flag (0/1)".into(),
+                            scale: (1.0, 0.0),
+                            series: Vec::new(),
+                        },
+                    )
+                })
+                .1
+                .series
+                .push((j, c.name.clone()));
+            continue;
+        }
+        let (unit_key, y_unit, scale) = match (&c.display, &c.unit) {
+            (Some((name, factor, offset)), _) => {
+                (Some(format!("d:{name}")), name.clone(), (*factor, *offset))
+            }
+            (None, Some(u)) => (Some(format!("u:{u}")), u.clone(), (1.0, 0.0)),
+            (None, None) => (None, "-".into(), (1.0, 0.0)),
+        };
+        let label = family_name(&c.name);
+        let magnitude = peak(rec.values[j].iter().map(|v| scale.0 * v + scale.1));
+        match families
+            .iter_mut()
+            .find(|(_, f)| f.label == label && f.unit_key == unit_key)
+        {
+            Some((_, f)) => {
+                f.series.push((j, c.name.clone()));
+                f.magnitude = f.magnitude.max(magnitude);
+            }
+            None => families.push((
+                j,
+                Family {
+                    unit_key,
+                    y_unit,
                     scale,
+                    label,
                     series: vec![(j, c.name.clone())],
+                    magnitude,
                 },
             )),
         }
     }
-    out.into_iter().map(|(_, p)| name_labels(p)).collect()
+    let mut out = merge_comparable(families);
+    out.extend(flags);
+    out.sort_by_key(|(first, _)| *first);
+    out.into_iter().map(|(_, p)| p).collect()
 }
 
-/// Prefixes a unit label with the panel's variable names when they are few (`F_N, F_fr [N]`).
-fn name_labels(mut p: Panel) -> Panel {
-    if p.y_label.starts_with('[') && p.series.len() <= 3 {
-        let names: Vec<&str> = p.series.iter().map(|(_, n)| n.as_str()).collect();
-        p.y_label = format!("{} {}", names.join(", "), p.y_label);
+/// Peak |value| of the finite values (0 when there are none).
+fn peak(values: impl Iterator<Item = f64>) -> f64 {
+    values
+        .filter(|v| v.is_finite())
+        .fold(0.0, |m, v| m.max(v.abs()))
+}
+
+/// Puts each family into the first panel of its unit whose magnitudes stay comparable with
+/// it (an all-zero family fits anywhere), else into a new panel. Returns (first column, panel).
+fn merge_comparable(families: Vec<(usize, Family)>) -> Vec<(usize, Panel)> {
+    // (first column, unit key, magnitude range, families)
+    let mut groups: Vec<(usize, Option<String>, (f64, f64), Vec<Family>)> = Vec::new();
+    for (first, f) in families {
+        let m = f.magnitude;
+        let fits = |(lo, hi): (f64, f64)| {
+            let (lo, hi) = if m > 0.0 {
+                (if lo > 0.0 { lo.min(m) } else { m }, hi.max(m))
+            } else {
+                (lo, hi)
+            };
+            lo <= 0.0 || hi <= MAX_MAGNITUDE_RATIO * lo
+        };
+        let found = groups
+            .iter_mut()
+            .find(|(_, key, range, _)| key.is_some() && *key == f.unit_key && fits(*range));
+        match found {
+            Some((_, _, range, members)) => {
+                if m > 0.0 {
+                    range.0 = if range.0 > 0.0 { range.0.min(m) } else { m };
+                    range.1 = range.1.max(m);
+                }
+                members.push(f);
+            }
+            None => groups.push((first, f.unit_key.clone(), (m, m), vec![f])),
+        }
     }
-    p
+    groups
+        .into_iter()
+        .map(|(first, _, _, members)| (first, panel_of(members)))
+        .collect()
+}
+
+/// The panel of some families of one unit: label `leg[*].gamma [deg]`, or `F_N, F_fr [N]`.
+fn panel_of(members: Vec<Family>) -> Panel {
+    let names: Vec<&str> = members.iter().map(|f| f.label.as_str()).collect();
+    let unit = &members[0].y_unit;
+    let y_label = if names.len() <= 3 {
+        format!("{} [{unit}]", names.join(", "))
+    } else {
+        format!("[{unit}]")
+    };
+    Panel {
+        y_label,
+        scale: members[0].scale,
+        series: members.into_iter().flat_map(|f| f.series).collect(),
+    }
 }
 
 /// Most points drawn per series; longer series are reduced by [`decimate`].
@@ -243,6 +363,64 @@ mod tests {
         );
         assert_eq!(p[1].series.iter().map(|s| s.0).collect::<Vec<_>>(), [1, 3]);
         assert!((p[0].scale.0 - 57.29577951308232).abs() < 1e-12);
+    }
+
+    #[test]
+    fn family_names_drop_array_indices_only() {
+        assert_eq!(family_name("leg[3].gamma"), "leg[*].gamma");
+        assert_eq!(family_name("a.leg[12].cmd"), "a.leg[*].cmd");
+        assert_eq!(family_name("m[1,2]"), "m[*]");
+        assert_eq!(family_name("theta"), "theta");
+        assert_eq!(family_name("x[i]"), "x[i]");
+        assert_eq!(family_name("broken[1"), "broken[1");
+    }
+
+    #[test]
+    fn families_share_panels_and_magnitudes_keep_them_apart() {
+        let deg = |name: &str| {
+            let mut c = col(name, Some("rad"), false);
+            c.display = Some(("deg".into(), 180.0 / std::f64::consts::PI, 0.0));
+            c
+        };
+        let mut rec = Recording::default();
+        let cols = [
+            deg("theta"),
+            deg("leg[1].gamma"),
+            deg("leg[2].gamma"),
+            col("F_N", Some("N"), false),
+            col("F_fr", Some("N"), false),
+            col("slipping", None, true),
+            col("stalled", None, true),
+            deg("leg[3].gamma"),
+            col("F_big", Some("N"), false),
+            col("count", None, false),
+            col("other", None, false),
+        ];
+        rec.begin(&cols).unwrap();
+        // theta reaches ~2300 deg, the legs ~60 deg; F_N 40 N, F_fr 5 N, F_big 2000 N.
+        rec.row(0.0, &[0.0; 11]).unwrap();
+        rec.row(
+            1.0,
+            &[40.0, 1.0, 0.9, 40.0, -5.0, 1.0, 0.0, 1.05, 2000.0, 3.0, 1.0],
+        )
+        .unwrap();
+        let p = panels(&rec);
+        let labels: Vec<&str> = p.iter().map(|p| p.y_label.as_str()).collect();
+        assert_eq!(
+            labels,
+            [
+                "theta [deg]",
+                "leg[*].gamma [deg]",
+                "F_N, F_fr [N]",
+                "flag (0/1)",
+                "F_big [N]",
+                "count [-]",
+                "other [-]",
+            ]
+        );
+        let cols_of = |i: usize| p[i].series.iter().map(|s| s.0).collect::<Vec<_>>();
+        assert_eq!(cols_of(1), [1, 2, 7], "the whole leg family in one panel");
+        assert_eq!(cols_of(3), [5, 6], "Booleans together");
     }
 
     #[test]
