@@ -6,9 +6,13 @@
 //!
 //! Variable names are resolved once and cached by name, so `sim.get("theta")` in `on_step`
 //! costs a hash lookup plus the master's cached read: no allocation after the first step.
+//! The lookup hashes with FNV-1a ([`NameHasher`]): names are a few bytes, so SipHash's setup
+//! (and its resistance to crafted keys, pointless for names from one's own script) would cost
+//! several times the lookup itself.
 
 use std::cell::{RefCell, RefMut};
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 use std::rc::Rc;
 
 use rhai::{Dynamic, Engine, EvalAltResult, ImmutableString, Position};
@@ -26,13 +30,35 @@ fn fail<T>(msg: impl Into<String>) -> Rr<T> {
     Err(EvalAltResult::ErrorRuntime(msg.into().into(), Position::NONE).into())
 }
 
+/// FNV-1a, 64 bit: a fast hash for short keys (variable names).
+#[derive(Clone, Copy)]
+pub struct NameHasher(u64);
+
+impl Default for NameHasher {
+    fn default() -> Self {
+        Self(0xcbf2_9ce4_8422_2325)
+    }
+}
+
+impl Hasher for NameHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.0 = (self.0 ^ u64::from(b)).wrapping_mul(0x0100_0000_01b3);
+        }
+    }
+
+    fn finish(&self) -> u64 {
+        self.0
+    }
+}
+
 /// Raw pointer to the master's `SimAccess`, valid only while a [`Binding`] lives.
 struct SimPtr(*mut (dyn SimAccess + 'static));
 
 /// Everything the script-side functions share with the [`super::Mission`].
 pub struct Ctx {
     sim: Option<SimPtr>,
-    pub(super) vars: HashMap<String, VarRef>,
+    pub(super) vars: HashMap<String, VarRef, BuildHasherDefault<NameHasher>>,
     /// Variable names offered as close matches when a name does not resolve.
     pub known_names: Vec<String>,
     /// Communication time of the current callback, s.
@@ -176,7 +202,7 @@ impl SimHandle {
     pub fn new() -> Self {
         Self(Rc::new(RefCell::new(Ctx {
             sim: None,
-            vars: HashMap::new(),
+            vars: HashMap::default(),
             known_names: Vec::new(),
             time: 0.0,
             dt: 0.0,
