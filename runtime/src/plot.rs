@@ -134,36 +134,61 @@ fn peak(values: impl Iterator<Item = f64>) -> f64 {
 /// Puts each family into the first panel of its unit whose magnitudes stay comparable with
 /// it (an all-zero family fits anywhere), else into a new panel. Returns (first column, panel).
 fn merge_comparable(families: Vec<(usize, Family)>) -> Vec<(usize, Panel)> {
-    // (first column, unit key, magnitude range, families)
-    let mut groups: Vec<(usize, Option<String>, (f64, f64), Vec<Family>)> = Vec::new();
+    let mut groups: Vec<Group> = Vec::new();
     for (first, f) in families {
         let m = f.magnitude;
-        let fits = |(lo, hi): (f64, f64)| {
-            let (lo, hi) = if m > 0.0 {
-                (if lo > 0.0 { lo.min(m) } else { m }, hi.max(m))
-            } else {
-                (lo, hi)
-            };
-            lo <= 0.0 || hi <= MAX_MAGNITUDE_RATIO * lo
-        };
-        let found = groups
+        match groups
             .iter_mut()
-            .find(|(_, key, range, _)| key.is_some() && *key == f.unit_key && fits(*range));
-        match found {
-            Some((_, _, range, members)) => {
-                if m > 0.0 {
-                    range.0 = if range.0 > 0.0 { range.0.min(m) } else { m };
-                    range.1 = range.1.max(m);
-                }
-                members.push(f);
+            .find(|g| g.unit_key.is_some() && g.unit_key == f.unit_key && g.fits(m))
+        {
+            Some(g) => {
+                g.widen(m);
+                g.members.push(f);
             }
-            None => groups.push((first, f.unit_key.clone(), (m, m), vec![f])),
+            None => groups.push(Group {
+                first,
+                unit_key: f.unit_key.clone(),
+                magnitudes: (m, m),
+                members: vec![f],
+            }),
         }
     }
     groups
         .into_iter()
-        .map(|(first, _, _, members)| (first, panel_of(members)))
+        .map(|g| (g.first, panel_of(g.members)))
         .collect()
+}
+
+/// Families of one unit on their way to sharing a panel.
+struct Group {
+    first: usize,
+    unit_key: Option<String>,
+    /// Smallest and largest non-zero family magnitude (0 while there is none).
+    magnitudes: (f64, f64),
+    members: Vec<Family>,
+}
+
+impl Group {
+    /// The magnitude range with a family of magnitude `m` added (zero ones change nothing).
+    fn with(&self, m: f64) -> (f64, f64) {
+        let (lo, hi) = self.magnitudes;
+        if m <= 0.0 {
+            (lo, hi)
+        } else if lo <= 0.0 {
+            (m, m)
+        } else {
+            (lo.min(m), hi.max(m))
+        }
+    }
+
+    fn fits(&self, m: f64) -> bool {
+        let (lo, hi) = self.with(m);
+        lo <= 0.0 || hi <= MAX_MAGNITUDE_RATIO * lo
+    }
+
+    fn widen(&mut self, m: f64) {
+        self.magnitudes = self.with(m);
+    }
 }
 
 /// The panel of some families of one unit: label `leg[*].gamma [deg]`, or `F_N, F_fr [N]`.
