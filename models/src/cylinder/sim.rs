@@ -141,16 +141,34 @@ struct Forces<const N: usize> {
 /// The last forces, shared by the ODE system (writer) and the event functions (reader).
 type ForceCache<const N: usize> = Cell<Option<Forces<N>>>;
 
+/// The legs' motion at the last time asked for, shared like [`ForceCache`]: RK4's two midpoint
+/// stages share a time, and each step's first stage is at the time of the previous step's event
+/// check, so about half of the actuator evaluations repeat one just made.
+type LegCache = Cell<Option<(f64, LegMotion)>>;
+
+/// [`leg_motion`] at `t`, from `cache` when it holds that very time.
+fn legs_at(actuators: &[LegActuator; 4], cache: &LegCache, t: f64) -> LegMotion {
+    match cache.get() {
+        Some((tc, legs)) if tc.to_bits() == t.to_bits() => legs,
+        _ => {
+            let legs = leg_motion(actuators, t);
+            cache.set(Some((t, legs)));
+            legs
+        }
+    }
+}
+
 /// The model driven by the actuators, as an ODE system.
 struct Driven<'a, M, const N: usize> {
     model: &'a M,
     actuators: &'a [LegActuator; 4],
     forces: &'a ForceCache<N>,
+    legs: &'a LegCache,
 }
 
 impl<const N: usize, M: RoverModel<N>> OdeSystem<N> for Driven<'_, M, N> {
     fn rhs(&mut self, t: f64, y: &SVector<f64, N>, dy: &mut SVector<f64, N>) {
-        let legs = leg_motion(self.actuators, t);
+        let legs = legs_at(self.actuators, self.legs, t);
         if let Some((f_n, f_fr)) = self.model.rhs_with_forces(t, y, &legs, dy) {
             self.forces.set(Some(Forces {
                 t,
@@ -170,6 +188,7 @@ struct Watch<'a, M, const N: usize> {
     monitors: &'a Monitors,
     mu_s: f64,
     forces: &'a ForceCache<N>,
+    legs: &'a LegCache,
 }
 
 impl<const N: usize, M: RoverModel<N>> Watch<'_, M, N> {
@@ -178,7 +197,7 @@ impl<const N: usize, M: RoverModel<N>> Watch<'_, M, N> {
         match self.forces.get() {
             Some(f) if f.t == t && f.y == *y => (f.f_n, f.f_fr),
             _ => {
-                let legs = leg_motion(self.actuators, t);
+                let legs = legs_at(self.actuators, self.legs, t);
                 self.model.ground_forces(t, y, &legs)
             }
         }
@@ -381,11 +400,12 @@ impl<const N: usize, M: RoverModel<N>> Runner<M, N> {
                 }
             }
             let stop = {
-                let forces = Cell::new(None);
+                let (forces, legs) = (Cell::new(None), Cell::new(None));
                 let mut sys = Driven {
                     model: &self.model,
                     actuators: &self.actuators,
                     forces: &forces,
+                    legs: &legs,
                 };
                 let watch = Watch {
                     model: &self.model,
@@ -394,6 +414,7 @@ impl<const N: usize, M: RoverModel<N>> Runner<M, N> {
                     monitors: &self.monitors,
                     mu_s: self.surface.mu_s,
                     forces: &forces,
+                    legs: &legs,
                 };
                 self.stepper.advance(&mut sys, &watch, t_stop)?
             };

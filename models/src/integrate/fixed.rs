@@ -170,7 +170,7 @@ impl<const N: usize> FixedStep<N> {
                 rhs_evals: 0,
             };
             let y_new = path.at(t_right);
-            if !(y_new.iter().chain(k1.iter()).all(|v| v.is_finite())) {
+            if !all_finite(&y_new) || !all_finite(&k1) {
                 self.counters.rhs_evals += path.rhs_evals;
                 return Err(IntegrationError::NonFinite { t: self.t });
             }
@@ -233,4 +233,9 @@ impl<const N: usize> FixedStep<N> {
         }
         Ok(())
     }
+}
+
+/// Every component is finite (a plain slice loop: this runs once per step).
+fn all_finite<const N: usize>(v: &SVector<f64, N>) -> bool {
+    v.as_slice().iter().all(|x| x.is_finite())
 }
