@@ -302,6 +302,51 @@ fn value_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// The corner of the panel where the legend hides the least data: the one whose quarter of
+/// the time span keeps its curves farthest from that edge (theta, rising, gets it upper left).
+fn legend_corner(
+    rec: &Recording,
+    panel: &Panel,
+    (t0, t1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> SeriesLabelPosition {
+    let (factor, offset) = panel.scale;
+    let quarter = 0.25 * (t1 - t0);
+    // Highest and lowest data, as fractions of the axis, in the left and right quarters.
+    let mut seen = [(f64::NEG_INFINITY, f64::INFINITY); 2];
+    for (j, _) in &panel.series {
+        for (&t, &v) in rec.time.iter().zip(&rec.values[*j]) {
+            let side = if t <= t0 + quarter {
+                0
+            } else if t >= t1 - quarter {
+                1
+            } else {
+                continue;
+            };
+            let f = (factor * v + offset - y0) / (y1 - y0);
+            if f.is_finite() {
+                seen[side] = (seen[side].0.max(f), seen[side].1.min(f));
+            }
+        }
+    }
+    let clear_above = |side: usize| 1.0 - seen[side].0;
+    let clear_below = |side: usize| seen[side].1;
+    let corners = [
+        (clear_above(1), SeriesLabelPosition::UpperRight),
+        (clear_above(0), SeriesLabelPosition::UpperLeft),
+        (clear_below(1), SeriesLabelPosition::LowerRight),
+        (clear_below(0), SeriesLabelPosition::LowerLeft),
+    ];
+    // Ties (and panels with no data) keep the conventional upper right.
+    let mut best = corners[0].clone();
+    for c in corners.into_iter().skip(1) {
+        if c.0 > best.0 + 0.05 {
+            best = c;
+        }
+    }
+    best.1
+}
+
 fn draw_panel<DB: DrawingBackend>(
     rec: &Recording,
     panel: &Panel,
@@ -343,7 +388,7 @@ fn draw_panel<DB: DrawingBackend>(
     }
     chart
         .configure_series_labels()
-        .position(SeriesLabelPosition::UpperRight)
+        .position(legend_corner(rec, panel, (t0, t1), (y0, y1)))
         .background_style(WHITE.mix(0.8))
         .border_style(BLACK)
         .label_font(("sans-serif", 13))
@@ -446,6 +491,34 @@ mod tests {
         let cols_of = |i: usize| p[i].series.iter().map(|s| s.0).collect::<Vec<_>>();
         assert_eq!(cols_of(1), [1, 2, 7], "the whole leg family in one panel");
         assert_eq!(cols_of(3), [5, 6], "Booleans together");
+    }
+
+    #[test]
+    fn the_legend_goes_where_the_curves_are_not() {
+        let mut rec = Recording::default();
+        rec.begin(&[col("up", Some("m"), false), col("down", Some("s"), false)])
+            .unwrap();
+        for i in 0..=100 {
+            let t = f64::from(i) * 0.1;
+            rec.row(t, &[t, -t]).unwrap();
+        }
+        let p = panels(&rec);
+        let corner = |i: usize, y: (f64, f64)| legend_corner(&rec, &p[i], (0.0, 10.0), y);
+        // Rising: the upper left is free. Falling: upper right and lower left are equally
+        // free, and the tie keeps the conventional upper right.
+        assert!(matches!(
+            corner(0, (0.0, 10.0)),
+            SeriesLabelPosition::UpperLeft
+        ));
+        assert!(matches!(
+            corner(1, (-10.0, 0.0)),
+            SeriesLabelPosition::UpperRight
+        ));
+        // Hugging the top all along: a lower corner.
+        assert!(matches!(
+            corner(0, (-100.0, 10.0)),
+            SeriesLabelPosition::LowerRight | SeriesLabelPosition::LowerLeft
+        ));
     }
 
     #[test]
