@@ -57,8 +57,13 @@ fn venv_bin() -> PathBuf {
 
 /// Builds Lag.fmu in `dir`.
 fn build_lag(bin: &Path, dir: &Path) -> PathBuf {
+    build_model(bin, dir, LAG_PY)
+}
+
+/// Builds the pythonfmu model `source` (class `Lag`) into `dir`/Lag.fmu.
+fn build_model(bin: &Path, dir: &Path, source: &str) -> PathBuf {
     let script = dir.join("lag.py");
-    std::fs::write(&script, LAG_PY).unwrap();
+    std::fs::write(&script, source).unwrap();
     let out = output(
         Command::new(bin.join("pythonfmu"))
             .args(["build", "-f"])
@@ -125,6 +130,40 @@ fn trrex_matches_fmpy_on_a_pythonfmu_fmu() {
     assert!(
         (y_end - (1.0 - (-10.0f64).exp())).abs() < 1e-9,
         "y(3) = {y_end}"
+    );
+}
+
+/// The model's Python sees the packages of the venv `TRREX_PYTHON` belongs to (lark, pure
+/// Python, which the base installation lacks) and the standard library of that installation, even when
+/// the first `python3` on `PATH` is another Python.
+#[test]
+fn a_pythonfmu_model_imports_from_the_venv_of_trrex_python() {
+    let bin = venv_bin();
+    let dir = scratch("pythonfmu_venv_package");
+    let source = LAG_PY
+        .replace("import math\n", "import math\nimport lark\n")
+        .replace("return True", "assert lark.Lark\n        return True");
+    assert!(source.contains("lark.Lark"));
+    let fmu = build_model(&bin, &dir, &source);
+    let csv = dir.join("out.csv");
+    let out = output(
+        trrex()
+            .env("PATH", "/usr/bin:/bin")
+            .env_remove("PYTHONHOME")
+            .env_remove("PYTHONPATH")
+            .env_remove("TRREX_LIBPYTHON")
+            .env("TRREX_PYTHON", bin.join("python"))
+            .arg("simulate")
+            .arg(&fmu)
+            .args(["--stop-time", "1", "--step", "0.01", "--param", "tau=0.5"])
+            .arg("--out")
+            .arg(&csv),
+    );
+    assert!(out.status.success(), "trrex: {}", text(&out));
+    let y_end = *Table::read(&csv).unwrap().col("y").last().unwrap();
+    assert!(
+        (y_end - (1.0 - (-2.0f64).exp())).abs() < 1e-9,
+        "y(1) = {y_end}"
     );
 }
 

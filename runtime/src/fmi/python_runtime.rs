@@ -11,12 +11,13 @@
 //! 2. else the one of the interpreter `TRREX_PYTHON` (default `python3` on `PATH`), from its
 //!    `sysconfig` (`LIBDIR`/`INSTSONAME`, `LIBDIR`/`LDLIBRARY`, then the bare sonames).
 //!
+//! The embedded interpreter is given that installation's home (`PYTHONHOME`, unless set).
 //! When that interpreter runs in a virtual environment, its `site-packages` are appended to
 //! `PYTHONPATH` before the runtime starts, so the FMU's Python code sees the same packages as
 //! `TRREX_PYTHON` would (the embedded runtime otherwise only knows the base installation).
 //!
 //! The runtime is loaded once per process and never unloaded: `dlclose` of an initialised
-//! interpreter is unsafe (atexit handlers, threads), so the handle lives in a static.
+//! interpreter is unsafe (atexit handlers, threads), so its handle is leaked on purpose.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -92,22 +93,22 @@ fn is_python_c_api(name: &str) -> bool {
         .is_some_and(|c| c.is_ascii_uppercase() || c == '_')
 }
 
-/// Makes sure the Python runtime is loaded globally if the binary at `binary` needs it.
-/// Returns the reason when it is needed and cannot be loaded (every candidate tried, each with
+/// Makes sure the Python runtime is loaded globally if the binary at `binary` needs it;
+/// `Ok(true)` when it does (the binary is then bound to the interpreter). Returns the reason when it is needed and cannot be loaded (every candidate tried, each with
 /// its `dlerror()` text).
-pub fn prepare_for(binary: &Path) -> Result<(), String> {
+pub fn prepare_for(binary: &Path) -> Result<bool, String> {
     let Ok(data) = std::fs::read(binary) else {
-        return Ok(());
+        return Ok(false);
     };
     let needs = python_needs(&data);
     if !needs.needs_host_python() {
-        return Ok(());
+        return Ok(false);
     }
     static RUNTIME: OnceLock<Result<PathBuf, String>> = OnceLock::new();
     RUNTIME
         .get_or_init(load_runtime)
         .as_ref()
-        .map(|_| ())
+        .map(|_| true)
         .map_err(|why| {
             format!(
                 "it calls the Python C API ({}, …) without linking libpython, and no Python \
@@ -120,19 +121,22 @@ pub fn prepare_for(binary: &Path) -> Result<(), String> {
 
 /// Loads the first working candidate with global symbols; its handle is kept for the process.
 fn load_runtime() -> Result<PathBuf, String> {
-    let (candidates, venv_paths) = match std::env::var_os("TRREX_LIBPYTHON") {
-        Some(p) => (vec![PathBuf::from(p)], Vec::new()),
+    let (candidates, config) = match std::env::var_os("TRREX_LIBPYTHON") {
+        Some(p) => (vec![PathBuf::from(p)], None),
         None => {
             let python = std::env::var_os("TRREX_PYTHON").unwrap_or_else(|| "python3".into());
             let config = ask_interpreter(Path::new(&python))?;
-            (config.candidates(), config.venv_site_packages)
+            (config.candidates(), Some(config))
         }
     };
     let mut tried = Vec::new();
     for lib in &candidates {
         match open_global(lib) {
             Ok(()) => {
-                extend_pythonpath(&venv_paths);
+                if let Some(c) = &config {
+                    set_home(&c.home);
+                    extend_pythonpath(&c.venv_site_packages);
+                }
                 return Ok(lib.clone());
             }
             Err(e) => tried.push(format!("{} ({e})", lib.display())),
@@ -168,12 +172,15 @@ struct InterpreterConfig {
     libdir: String,
     ldlibrary: String,
     instsoname: String,
+    /// `sys.base_prefix` and `sys.base_exec_prefix`: where the library's standard library is.
+    home: (String, String),
     /// The interpreter's site-packages when it runs in a venv (else empty).
     venv_site_packages: Vec<String>,
 }
 
 const QUERY: &str = "import site, sys, sysconfig as s\n\
 for k in ('LIBDIR', 'LDLIBRARY', 'INSTSONAME'):\n    print(s.get_config_var(k) or '')\n\
+print(sys.base_prefix)\nprint(sys.base_exec_prefix)\n\
 if sys.prefix != sys.base_prefix:\n    print('\\n'.join(site.getsitepackages()))\n";
 
 fn ask_interpreter(python: &Path) -> Result<InterpreterConfig, String> {
@@ -203,11 +210,13 @@ impl InterpreterConfig {
         let mut lines = text.lines().map(str::trim);
         let mut next = || lines.next().unwrap_or_default().to_string();
         let (libdir, ldlibrary, instsoname) = (next(), next(), next());
+        let home = (next(), next());
         let venv_site_packages = lines.filter(|l| !l.is_empty()).map(String::from).collect();
         Self {
             libdir,
             ldlibrary,
             instsoname,
+            home,
             venv_site_packages,
         }
     }
@@ -235,6 +244,21 @@ impl InterpreterConfig {
             push(PathBuf::from(n));
         }
         out
+    }
+}
+
+/// Points the embedded interpreter at the standard library of the installation its library
+/// came from (`PYTHONHOME=prefix:exec_prefix`), unless the user set `PYTHONHOME`: left alone,
+/// it derives its home from the first `python3` on `PATH`, which may be another installation
+/// (`No module named 'math'` at `fmi2Instantiate`).
+fn set_home((prefix, exec_prefix): &(String, String)) {
+    if std::env::var_os("PYTHONHOME").is_none() && !prefix.is_empty() {
+        let home = if exec_prefix.is_empty() || exec_prefix == prefix {
+            prefix.clone()
+        } else {
+            format!("{prefix}:{exec_prefix}")
+        };
+        std::env::set_var("PYTHONHOME", home);
     }
 }
 
@@ -275,9 +299,11 @@ mod tests {
     #[test]
     fn candidates_from_sysconfig() {
         let c = InterpreterConfig::parse(
-            "/opt/py/lib\nlibpython3.11.so\nlibpython3.11.so.1.0\n/venv/lib/python3.11/site-packages\n",
+            "/opt/py/lib\nlibpython3.11.so\nlibpython3.11.so.1.0\n/opt/py\n/opt/py\n\
+             /venv/lib/python3.11/site-packages\n",
         );
         assert_eq!(c.venv_site_packages, ["/venv/lib/python3.11/site-packages"]);
+        assert_eq!(c.home, ("/opt/py".into(), "/opt/py".into()));
         assert_eq!(
             c.candidates(),
             [
