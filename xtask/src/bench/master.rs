@@ -16,7 +16,9 @@
 //! besides calling the FMU. The target is FMPy's overhead ≥ 20 × trrex's.
 //!
 //! The rhai callback cost is `trrex run` with a small `on_step` (one `sim.get`, one
-//! `sim.set`) minus `trrex simulate` on the same FMU and steps (target < 2 µs per step).
+//! `sim.set`) minus `trrex simulate` on the same FMU and steps (target < 2 µs per step), the
+//! median over the rounds of the group (each round's value is the difference of that round's
+//! two per-step costs).
 //!
 //! All numbers come from one `cargo xtask bench` run: the group's rounds interleave the
 //! baseline and the tools, the table gives each tool's wall time as a ratio to the baseline's,
@@ -91,6 +93,9 @@ struct Shared {
     setup: OnceCell<Setup>,
     /// Latest cost per step of each tool, ns (start-up removed), by `Tool as usize`.
     per_step: RefCell<[f64; 4]>,
+    /// rhai callback cost of every round so far, ns: the reported figure is their median
+    /// (one round's difference of two noisy per-step costs swings by tens of percent).
+    callbacks: RefCell<Vec<f64>>,
 }
 
 struct Setup {
@@ -154,7 +159,9 @@ impl Shared {
         }
         match tool {
             Tool::TrrexRun => {
-                let callback = ns - latest[Tool::TrrexSimulate as usize];
+                let mut rounds = self.callbacks.borrow_mut();
+                rounds.push(ns - latest[Tool::TrrexSimulate as usize]);
+                let callback = median(&rounds);
                 extra = extra.with("rhai callback us (target < 2)", round3(callback / 1e3));
             }
             Tool::Fmpy => {
@@ -165,6 +172,18 @@ impl Shared {
             Tool::Baseline | Tool::TrrexSimulate => {}
         }
         Ok(extra)
+    }
+}
+
+/// Median of a non-empty sample.
+fn median(xs: &[f64]) -> f64 {
+    let mut v = xs.to_vec();
+    v.sort_by(f64::total_cmp);
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        (v[m - 1] + v[m]) / 2.0
     }
 }
 
