@@ -5,7 +5,7 @@
 //! `target/fmu/trrex_cylinder.fmu`, write `target/demo/results.csv` and `results.svg`, and print
 //! a short mission summary read back from the CSV.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use anyhow::{bail, Context};
 
@@ -35,7 +35,7 @@ pub fn run(_args: &Args) -> anyhow::Result<()> {
         "cargo xtask fmu did not write {}",
         fmu.display()
     );
-    let trrex = build_trrex()?;
+    let trrex = workspace::build_trrex()?;
 
     let out_dir = workspace::target().join("demo");
     std::fs::create_dir_all(&out_dir)?;
@@ -65,28 +65,6 @@ pub fn run(_args: &Args) -> anyhow::Result<()> {
     println!("{summary}");
     println!("results: {}\nplot:    {}", csv.display(), svg.display());
     Ok(())
-}
-
-/// `cargo build --release -p trrex`; returns the binary.
-fn build_trrex() -> anyhow::Result<PathBuf> {
-    workspace::run(workspace::cargo().args([
-        "build",
-        "--release",
-        "-p",
-        "trrex",
-        "--bin",
-        "trrex",
-    ]))?;
-    let target = std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(workspace::target);
-    let bin = target.join("release").join("trrex");
-    anyhow::ensure!(
-        bin.exists(),
-        "cargo built trrex but {} is missing",
-        bin.display()
-    );
-    Ok(bin)
 }
 
 /// What the mission achieved, from its CSV.

@@ -42,3 +42,19 @@ pub fn cargo() -> std::process::Command {
     c.current_dir(root());
     c
 }
+
+/// `cargo build --release -p trrex --bin trrex` (the master, as users run it); returns the
+/// binary's path (under CARGO_TARGET_DIR if set).
+pub fn build_trrex() -> anyhow::Result<PathBuf> {
+    run(cargo().args(["build", "--release", "-p", "trrex", "--bin", "trrex"]))?;
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(target);
+    let bin = target.join("release").join("trrex");
+    anyhow::ensure!(
+        bin.exists(),
+        "cargo built trrex but {} is missing",
+        bin.display()
+    );
+    Ok(bin)
+}

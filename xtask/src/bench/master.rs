@@ -114,7 +114,7 @@ impl Shared {
         let dir = workspace::target().join("bench").join("master");
         std::fs::create_dir_all(&dir)?;
         let python = crate::python::ensure_venv()?;
-        let trrex = build_trrex()?;
+        let trrex = workspace::build_trrex()?;
         let fmu = Integrator::build(&dir, &python)?;
         let harness = compile(
             &dir.join("master_harness.c"),
@@ -217,28 +217,6 @@ fn wall(cmd: &mut Command) -> anyhow::Result<f64> {
         );
     }
     Ok(secs)
-}
-
-/// Builds `trrex` in release; returns the binary.
-fn build_trrex() -> anyhow::Result<PathBuf> {
-    workspace::run(workspace::cargo().args([
-        "build",
-        "--release",
-        "-p",
-        "trrex",
-        "--bin",
-        "trrex",
-    ]))?;
-    let target = std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(workspace::target);
-    let bin = target.join("release").join("trrex");
-    anyhow::ensure!(
-        bin.exists(),
-        "cargo built trrex but {} is missing",
-        bin.display()
-    );
-    Ok(bin)
 }
 
 /// `cc -O2` of `source` (written to `src`) into `out`.
