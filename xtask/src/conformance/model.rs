@@ -294,6 +294,23 @@ struct XmlUnknown {
     index: usize,
 }
 
+/// A Real variable named "v" with the given causality, variability and initial (unit tests of
+/// the rule tables).
+#[cfg(test)]
+pub fn test_real(causality: &str, variability: &str, initial: &str) -> Variable {
+    Variable {
+        name: "v".into(),
+        vr: 0,
+        ty: BaseType::Real,
+        causality: causality.into(),
+        variability: variability.into(),
+        initial: initial.into(),
+        start: None,
+        min: None,
+        max: None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

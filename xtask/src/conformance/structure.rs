@@ -100,21 +100,7 @@ pub fn checks(report: &mut Report, model: &Model) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::conformance::model::BaseType;
-
-    fn var(causality: &str, variability: &str, initial: &str) -> Variable {
-        Variable {
-            name: "v".into(),
-            vr: 0,
-            ty: BaseType::Real,
-            causality: causality.into(),
-            variability: variability.into(),
-            initial: initial.into(),
-            start: None,
-            min: None,
-            max: None,
-        }
-    }
+    use crate::conformance::model::test_real as var;
 
     #[test]
     fn triples_follow_the_standard_table() {

@@ -331,20 +331,7 @@ fn set_string_copies(fmu: &Fmu) -> anyhow::Result<String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn var(causality: &str, variability: &str, initial: &str) -> Variable {
-        Variable {
-            name: "v".into(),
-            vr: 0,
-            ty: BaseType::Real,
-            causality: causality.into(),
-            variability: variability.into(),
-            initial: initial.into(),
-            start: None,
-            min: None,
-            max: None,
-        }
-    }
+    use crate::conformance::model::test_real as var;
 
     #[test]
     fn setting_rules_follow_the_state_table() {
