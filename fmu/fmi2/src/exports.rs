@@ -510,6 +510,31 @@ unsafe fn state_ref<'a, M: FmuModel>(s: fmi2FMUstate) -> Option<&'a mut StateBox
     (s as *mut StateBox<M>).as_mut().filter(|b| b.magic == LIVE)
 }
 
+/// Puts `saved` into `*slot`: a new state if `*slot` is NULL, else reusing the caller's state
+/// (the standard lets an importer hand the same state back to be overwritten).
+///
+/// # Safety
+/// `*slot` is NULL or a state from this FMU.
+unsafe fn store_state<M: FmuModel>(
+    inst: &Instance<M>,
+    function: &str,
+    slot: &mut fmi2FMUstate,
+    saved: SavedState<M>,
+) -> Fmi2Status {
+    if slot.is_null() {
+        *slot = Box::into_raw(Box::new(StateBox { magic: LIVE, saved })) as fmi2FMUstate;
+    } else if let Some(existing) = state_ref::<M>(*slot) {
+        existing.saved = saved;
+    } else {
+        return inst.fail(
+            Fmi2Status::ERROR,
+            function,
+            "*FMUstate is not a state of this FMU",
+        );
+    }
+    Fmi2Status::OK
+}
+
 /// `fmi2GetFMUstate`: reuses a non-NULL `*state`.
 ///
 /// # Safety
@@ -524,14 +549,7 @@ pub unsafe fn get_fmu_state<M: FmuModel>(c: fmi2Component, state: *mut fmi2FMUst
             Ok(s) => s,
             Err(s) => return s,
         };
-        if slot.is_null() {
-            *slot = Box::into_raw(Box::new(StateBox { magic: LIVE, saved })) as fmi2FMUstate;
-        } else if let Some(existing) = state_ref::<M>(*slot) {
-            existing.saved = saved;
-        } else {
-            return inst.fail(Fmi2Status::ERROR, F, "*FMUstate is not a state of this FMU");
-        }
-        Fmi2Status::OK
+        store_state(inst, F, slot, saved)
     })
 }
 
@@ -670,14 +688,7 @@ pub unsafe fn deserialize_fmu_state<M: FmuModel>(
             Ok(s) => s,
             Err(s) => return s,
         };
-        if slot.is_null() {
-            *slot = Box::into_raw(Box::new(StateBox { magic: LIVE, saved })) as fmi2FMUstate;
-        } else if let Some(existing) = state_ref::<M>(*slot) {
-            existing.saved = saved;
-        } else {
-            return inst.fail(Fmi2Status::ERROR, F, "*FMUstate is not a state of this FMU");
-        }
-        Fmi2Status::OK
+        store_state(inst, F, slot, saved)
     })
 }
 
