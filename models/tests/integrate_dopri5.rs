@@ -5,21 +5,8 @@ use trrex_models::integrate::{
     Direction, Dopri5, Dopri5Options, EventFunctions, IntegrationError, NoEvents, OdeSystem, Stop,
 };
 
-/// `y' = -y + sin t`, `y(0) = 1`: `y = 1.5 e^-t + (sin t - cos t)/2`. Records the latest time
-/// at which the right-hand side was evaluated.
-#[derive(Default)]
-struct Forced {
-    t_max_eval: f64,
-}
-impl OdeSystem<1> for Forced {
-    fn rhs(&mut self, t: f64, y: &Vector1<f64>, dy: &mut Vector1<f64>) {
-        self.t_max_eval = self.t_max_eval.max(t);
-        dy[0] = -y[0] + t.sin();
-    }
-}
-fn forced_exact(t: f64) -> f64 {
-    1.5 * (-t).exp() + 0.5 * (t.sin() - t.cos())
-}
+mod integrate_common;
+use integrate_common::{assert_observed_order, forced_exact, Forced};
 
 /// Harmonic oscillator `x'' = -x`.
 struct Oscillator;
@@ -70,17 +57,7 @@ fn observed_order_at_fixed_steps_is_five() {
             worst
         })
         .collect();
-    for pair in errors.windows(2) {
-        let order = (pair[0] / pair[1]).log2();
-        eprintln!(
-            "observed order {order:.3} (errors {:.3e} -> {:.3e})",
-            pair[0], pair[1]
-        );
-        assert!(
-            (4.6..5.6).contains(&order),
-            "observed order {order}, errors {errors:?}"
-        );
-    }
+    assert_observed_order(&errors, 4.6..5.6);
 }
 
 #[test]
