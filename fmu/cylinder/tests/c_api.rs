@@ -3,39 +3,13 @@
 //! bad values, rolling, FMU state and reset bit-identical, threads, equality with driving
 //! `Simulation` directly.
 
-use std::ffi::{c_char, CStr, CString};
+use std::ffi::{CStr, CString};
 use std::ptr::null_mut;
-use std::sync::Mutex;
 use trrex_cylinder::variables::vr;
 use trrex_cylinder::*;
 use trrex_fmi2::types::*;
 
-type Log = Mutex<Vec<(Fmi2Status, String)>>;
-
-/// Stands in for the importer's variadic logger (see fmu/fmi2/tests/c_api.rs for why a
-/// six-parameter function receives the FMU's `"%s", message` call correctly on Linux).
-unsafe extern "C" fn capture_logger(
-    env: fmi2ComponentEnvironment,
-    _name: fmi2String,
-    status: Fmi2Status,
-    _category: fmi2String,
-    _format: fmi2String,
-    arg: *const c_char,
-) {
-    let log = &*(env as *const Log);
-    let msg = CStr::from_ptr(arg).to_string_lossy().into_owned();
-    log.lock().unwrap().push((status, msg));
-}
-
-fn last_error(log: &Log) -> String {
-    log.lock()
-        .unwrap()
-        .iter()
-        .rev()
-        .find(|(s, _)| *s == Fmi2Status::ERROR)
-        .map(|(_, m)| m.clone())
-        .unwrap_or_default()
-}
+use trrex_fmi2::capture::LogCapture as Log;
 
 fn resources_uri() -> CString {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -46,22 +20,7 @@ fn resources_uri() -> CString {
 }
 
 fn instantiate(log: &Log) -> fmi2Component {
-    type Plain = unsafe extern "C" fn(
-        fmi2ComponentEnvironment,
-        fmi2String,
-        Fmi2Status,
-        fmi2String,
-        fmi2String,
-        *const c_char,
-    );
-    let cb = fmi2CallbackFunctions {
-        // SAFETY: see `capture_logger`.
-        logger: Some(unsafe { std::mem::transmute::<Plain, fmi2CallbackLogger>(capture_logger) }),
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: log as *const Log as *mut _,
-    };
+    let cb = log.callbacks();
     let guid = CString::new(guid()).unwrap();
     let c = unsafe {
         fmi2Instantiate(
@@ -74,7 +33,7 @@ fn instantiate(log: &Log) -> fmi2Component {
             FMI2_FALSE,
         )
     };
-    assert!(!c.is_null(), "{:?}", log.lock().unwrap());
+    assert!(!c.is_null(), "{:?}", log.entries());
     c
 }
 
@@ -163,7 +122,7 @@ fn parameter_set_and_explicit_values_follow_the_documented_precedence() {
             fmi2SetString(c, &vr::PARAMETER_SET, 1, &missing.as_ptr()),
             Fmi2Status::ERROR
         );
-        assert!(last_error(&log).contains("no_such.toml"));
+        assert!(log.last_error().contains("no_such.toml"));
         assert_eq!(fmi2EnterInitializationMode(c), Fmi2Status::OK);
         assert_eq!(real(c, vr::LX), 0.2419, "leg B from the file");
         assert_eq!(real(c, vr::CRR), 0.0175, "surface 2 from the file");
@@ -188,11 +147,11 @@ fn bad_values_are_refused_with_the_variable_named() {
     let c = instantiate(&log);
     unsafe {
         assert_eq!(set_real(c, vr::LEG_CMD, f64::NAN), Fmi2Status::ERROR);
-        assert!(last_error(&log).contains("`leg[1].cmd` = NaN"));
+        assert!(log.last_error().contains("`leg[1].cmd` = NaN"));
         assert_eq!(set_real(c, vr::LEG_CMD + 2, 1.5), Fmi2Status::ERROR);
-        assert!(last_error(&log).contains("leg[3].cmd"));
+        assert!(log.last_error().contains("leg[3].cmd"));
         assert_eq!(set_real(c, vr::M, -1.0), Fmi2Status::ERROR);
-        assert!(last_error(&log).contains("`M`"));
+        assert!(log.last_error().contains("`M`"));
         assert_eq!(set_real(c, vr::THETA, 0.0), Fmi2Status::ERROR);
         assert_eq!(set_int(c, vr::CONTROLLER, 3), Fmi2Status::ERROR);
         assert_eq!(set_int(c, vr::DIRECTION, 0), Fmi2Status::ERROR);
@@ -201,7 +160,7 @@ fn bad_values_are_refused_with_the_variable_named() {
         assert_eq!(set_real(c, vr::H1, 0.5), Fmi2Status::OK);
         assert_eq!(fmi2EnterInitializationMode(c), Fmi2Status::OK);
         assert_eq!(fmi2ExitInitializationMode(c), Fmi2Status::ERROR);
-        assert!(last_error(&log).contains("h1"), "{}", last_error(&log));
+        assert!(log.last_error().contains("h1"), "{}", log.last_error());
         // Corrected in Initialization Mode, it initializes.
         assert_eq!(set_real(c, vr::H1, 0.3364), Fmi2Status::OK);
         assert_eq!(fmi2ExitInitializationMode(c), Fmi2Status::OK);
@@ -448,11 +407,10 @@ fn a_stall_is_reported_as_output_and_logged_as_an_event() {
         "case 2 stalls within 20 s of actuation"
     );
     let stalls = log
-        .lock()
-        .unwrap()
+        .entries()
         .iter()
-        .filter(|(_, m)| m.starts_with("stall:"))
+        .filter(|(_, _, m)| m.starts_with("stall:"))
         .count();
-    assert_eq!(stalls, 1, "reported once: {:?}", log.lock().unwrap());
+    assert_eq!(stalls, 1, "reported once: {:?}", log.entries());
     unsafe { fmi2FreeInstance(c) };
 }

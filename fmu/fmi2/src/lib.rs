@@ -13,6 +13,7 @@
 //! - [`instance`] — one instance: state machine, argument checks, time, FMU states.
 //! - [`exports`] — pointer handling and `catch_unwind` around every call.
 //! - [`resources`], [`logger`] — resource location URIs, the importer's logger.
+//! - [`capture`] — a capturing logger for Rust tests that call the C functions.
 //!
 //! ## What the export guarantees (FMI2-CONFORMANCE items 4-18)
 //! - `fmi2Instantiate` returns NULL, after a logged reason, for a NULL/empty instance name, a
@@ -28,6 +29,7 @@
 //!   Crates exporting an FMU should link with `-z nodelete` (see the cylinder's build.rs) so
 //!   `dlclose` never unmaps code the Rust runtime may still reference.
 
+pub mod capture;
 pub mod exports;
 pub mod instance;
 pub mod logger;

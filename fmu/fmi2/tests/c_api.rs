@@ -7,49 +7,9 @@ mod common;
 use common::*;
 use std::ffi::{c_char, CStr, CString};
 use std::ptr::{null, null_mut};
-use std::sync::Mutex;
 use trrex_fmi2::types::*;
 
-/// Messages captured by [`capture_logger`]: (status, category, message).
-type Log = Mutex<Vec<(Fmi2Status, String, String)>>;
-
-/// Stands in for the importer's variadic logger. Stable Rust cannot define a C-variadic
-/// function; on the x86-64 and AArch64 Linux ABIs a variadic call passing one pointer after
-/// the format reaches a function declaring that pointer as a sixth parameter in the same
-/// register, which is what the FMU's `"%s"` call does.
-unsafe extern "C" fn capture_logger(
-    env: fmi2ComponentEnvironment,
-    _name: fmi2String,
-    status: Fmi2Status,
-    category: fmi2String,
-    format: fmi2String,
-    arg: *const c_char,
-) {
-    let log = &*(env as *const Log);
-    assert_eq!(CStr::from_ptr(format).to_str().unwrap(), "%s");
-    let cat = CStr::from_ptr(category).to_string_lossy().into_owned();
-    let msg = CStr::from_ptr(arg).to_string_lossy().into_owned();
-    log.lock().unwrap().push((status, cat, msg));
-}
-
-fn callbacks(log: &Log) -> fmi2CallbackFunctions {
-    type Plain = unsafe extern "C" fn(
-        fmi2ComponentEnvironment,
-        fmi2String,
-        Fmi2Status,
-        fmi2String,
-        fmi2String,
-        *const c_char,
-    );
-    fmi2CallbackFunctions {
-        // SAFETY: see `capture_logger`.
-        logger: Some(unsafe { std::mem::transmute::<Plain, fmi2CallbackLogger>(capture_logger) }),
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: log as *const Log as *mut _,
-    }
-}
+use trrex_fmi2::capture::LogCapture as Log;
 
 fn guid() -> CString {
     CString::new(trrex_fmi2::xml::guid::<Lag>()).unwrap()
@@ -57,7 +17,7 @@ fn guid() -> CString {
 
 /// An instance in the Instantiated state, logging into `log`.
 fn instantiate(log: &Log) -> fmi2Component {
-    let cb = callbacks(log);
+    let cb = log.callbacks();
     let c = unsafe {
         fmi2Instantiate(
             c"lag1".as_ptr(),
@@ -94,16 +54,6 @@ fn set_real(c: fmi2Component, vr: u32, v: f64) -> Fmi2Status {
     unsafe { fmi2SetReal(c, &vr, 1, &v) }
 }
 
-fn last_error(log: &Log) -> String {
-    log.lock()
-        .unwrap()
-        .iter()
-        .rev()
-        .find(|(s, _, _)| *s == Fmi2Status::ERROR)
-        .map(|(_, _, m)| m.clone())
-        .unwrap_or_default()
-}
-
 #[test]
 fn table_and_description_are_consistent() {
     trrex_fmi2::variable::check_table(&VARIABLES).unwrap();
@@ -126,7 +76,7 @@ fn table_and_description_are_consistent() {
 #[test]
 fn instantiate_refuses_bad_requests_with_a_reason() {
     let log = Log::default();
-    let cb = callbacks(&log);
+    let cb = log.callbacks();
     let g = guid();
     let cases: [(*const c_char, Fmi2Type, *const c_char, &str); 5] = [
         (
@@ -154,9 +104,9 @@ fn instantiate_refuses_bad_requests_with_a_reason() {
         let c = unsafe { fmi2Instantiate(name, ty, guid, null(), &cb, 0, 0) };
         assert!(c.is_null(), "{why}");
         assert!(
-            last_error(&log).contains(why),
+            log.last_error().contains(why),
             "{why}: {}",
-            last_error(&log)
+            log.last_error()
         );
     }
     // NULL callbacks struct and NULL resource location are accepted.
@@ -179,7 +129,7 @@ fn instantiate_refuses_bad_requests_with_a_reason() {
 fn callbacks_are_copied_not_kept() {
     let log = Log::default();
     let c = {
-        let cb = Box::new(callbacks(&log));
+        let cb = Box::new(log.callbacks());
         let c = unsafe {
             fmi2Instantiate(
                 c"x".as_ptr(),
@@ -198,7 +148,9 @@ fn callbacks_are_copied_not_kept() {
         assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), Fmi2Status::ERROR);
         fmi2FreeInstance(c);
     }
-    assert!(last_error(&log).contains("not allowed in state Instantiated"));
+    assert!(log
+        .last_error()
+        .contains("not allowed in state Instantiated"));
 }
 
 #[test]
@@ -227,7 +179,7 @@ fn legal_sequence_integrates_exactly() {
         assert_eq!(get_real(c, Y).0, Fmi2Status::OK);
         fmi2FreeInstance(c);
     }
-    assert!(log.lock().unwrap().is_empty(), "{:?}", log.lock().unwrap());
+    assert!(log.entries().is_empty(), "{:?}", log.entries());
 }
 
 #[test]
@@ -262,7 +214,9 @@ fn calls_out_of_order_are_refused_without_harm() {
         fmi2FreeInstance(null_mut());
         fmi2FreeInstance(c);
     }
-    assert!(last_error(&log).contains("fmi2SetReal: not allowed in state Terminated"));
+    assert!(log
+        .last_error()
+        .contains("fmi2SetReal: not allowed in state Terminated"));
 }
 
 #[test]
@@ -271,17 +225,17 @@ fn bad_values_are_rejected_and_name_the_variable() {
     let c = instantiate(&log);
     unsafe {
         assert_eq!(set_real(c, 999, 1.0), Fmi2Status::ERROR);
-        assert!(last_error(&log).contains("unknown value reference 999"));
+        assert!(log.last_error().contains("unknown value reference 999"));
         assert_eq!(set_real(c, TAU, f64::NAN), Fmi2Status::ERROR);
-        assert!(last_error(&log).contains("`tau` = NaN"));
+        assert!(log.last_error().contains("`tau` = NaN"));
         assert_eq!(set_real(c, U, f64::INFINITY), Fmi2Status::ERROR);
-        assert!(last_error(&log).contains("`u` = inf"));
+        assert!(log.last_error().contains("`u` = inf"));
         assert_eq!(set_real(c, U, 11.0), Fmi2Status::ERROR);
-        assert!(last_error(&log).contains("outside [-10, 10]"));
+        assert!(log.last_error().contains("outside [-10, 10]"));
         assert_eq!(set_real(c, Y, 1.0), Fmi2Status::ERROR);
         assert_eq!(set_real(c, RATE, 1.0), Fmi2Status::ERROR);
         assert_eq!(set_real(c, MODE, 1.0), Fmi2Status::ERROR);
-        assert!(last_error(&log).contains("Integer variable, not Real"));
+        assert!(log.last_error().contains("Integer variable, not Real"));
         let bad_mode = 3;
         assert_eq!(fmi2SetInteger(c, &MODE, 1, &bad_mode), Fmi2Status::ERROR);
         // A batch with one bad element writes nothing.
@@ -299,7 +253,7 @@ fn bad_values_are_rejected_and_name_the_variable() {
         assert_eq!(set_real(c, K, 3.0), Fmi2Status::OK);
         assert_eq!(set_real(c, U, 2.0), Fmi2Status::OK);
         assert_eq!(set_real(c, TAU, 1.0), Fmi2Status::ERROR);
-        assert!(last_error(&log).contains("`tau`"));
+        assert!(log.last_error().contains("`tau`"));
         let s = CString::new("late").unwrap();
         assert_eq!(fmi2SetString(c, &LABEL, 1, &s.as_ptr()), Fmi2Status::ERROR);
         let mut v = 0.0;
@@ -318,9 +272,9 @@ fn step_arguments_are_checked() {
         assert_eq!(fmi2DoStep(c, 0.0, -0.1, 1), Fmi2Status::ERROR);
         assert_eq!(fmi2DoStep(c, 0.0, f64::NAN, 1), Fmi2Status::ERROR);
         assert_eq!(fmi2DoStep(c, 0.5, 0.1, 1), Fmi2Status::ERROR);
-        assert!(last_error(&log).contains("not the current time"));
+        assert!(log.last_error().contains("not the current time"));
         assert_eq!(fmi2DoStep(c, 0.0, 1.5, 1), Fmi2Status::ERROR);
-        assert!(last_error(&log).contains("past the stop time"));
+        assert!(log.last_error().contains("past the stop time"));
         // Within the relative tolerance the point is accepted.
         assert_eq!(fmi2DoStep(c, 1e-12, 0.5, 1), Fmi2Status::OK);
         assert_eq!(fmi2DoStep(c, 0.5 + 1e-12, 0.5, 1), Fmi2Status::OK);
@@ -397,7 +351,7 @@ fn a_panic_becomes_an_error_and_reset_recovers() {
     unsafe {
         assert_eq!(fmi2SetBoolean(c, &PANIC, 1, &FMI2_TRUE), Fmi2Status::OK);
         assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), Fmi2Status::ERROR);
-        assert!(last_error(&log).contains("panic"), "{}", last_error(&log));
+        assert!(log.last_error().contains("panic"), "{}", log.last_error());
         assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), Fmi2Status::ERROR); // Error state
         assert_eq!(get_real(c, Y).0, Fmi2Status::OK); // values still readable
         assert_eq!(fmi2Reset(c), Fmi2Status::OK);
@@ -563,25 +517,27 @@ fn logging_respects_categories() {
         // logEvents is off with loggingOn = false: initialization is silent.
         assert_eq!(fmi2EnterInitializationMode(c), Fmi2Status::OK);
         assert_eq!(fmi2ExitInitializationMode(c), Fmi2Status::OK);
-        assert!(log.lock().unwrap().is_empty());
+        assert!(log.entries().is_empty());
         let cats = [c"logEvents".as_ptr(), c"logNoSuchThing".as_ptr()];
         assert_eq!(
             fmi2SetDebugLogging(c, 1, 2, cats.as_ptr()),
             Fmi2Status::ERROR
         );
-        assert!(last_error(&log).contains("unknown log category `logNoSuchThing`"));
+        assert!(log
+            .last_error()
+            .contains("unknown log category `logNoSuchThing`"));
         // Errors can be switched off too.
         let errors = [c"logStatusError".as_ptr()];
         assert_eq!(
             fmi2SetDebugLogging(c, 0, 1, errors.as_ptr()),
             Fmi2Status::OK
         );
-        let n = log.lock().unwrap().len();
+        let n = log.entries().len();
         assert_eq!(fmi2DoStep(c, 0.0, -1.0, 1), Fmi2Status::ERROR);
-        assert_eq!(log.lock().unwrap().len(), n);
+        assert_eq!(log.entries().len(), n);
         assert_eq!(fmi2SetDebugLogging(c, 1, 0, null()), Fmi2Status::OK);
         assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), Fmi2Status::OK);
-        let entries = log.lock().unwrap();
+        let entries = log.entries();
         assert!(entries
             .iter()
             .any(|(_, cat, m)| cat == "logAll" && m.contains("fmi2DoStep")));
@@ -602,7 +558,7 @@ fn a_rejected_initialization_can_be_corrected() {
         );
         assert_eq!(fmi2EnterInitializationMode(c), Fmi2Status::OK);
         assert_eq!(fmi2ExitInitializationMode(c), Fmi2Status::ERROR);
-        assert!(last_error(&log).contains("rejected"));
+        assert!(log.last_error().contains("rejected"));
         let ok = CString::new("fine").unwrap();
         assert_eq!(fmi2SetString(c, &LABEL, 1, &ok.as_ptr()), Fmi2Status::OK);
         assert_eq!(fmi2ExitInitializationMode(c), Fmi2Status::OK);
@@ -620,7 +576,7 @@ fn unsupported_functions_return_error() {
             fmi2GetDirectionalDerivative(c, &Y, 1, &U, 1, &1.0, &mut dv),
             Fmi2Status::ERROR
         );
-        assert!(last_error(&log).contains("providesDirectionalDerivative"));
+        assert!(log.last_error().contains("providesDirectionalDerivative"));
         assert_eq!(
             fmi2SetRealInputDerivatives(c, &U, 1, &1, &1.0),
             Fmi2Status::ERROR
