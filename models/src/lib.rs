@@ -7,7 +7,9 @@
 //! - [`integrate`] — ODE integrators: adaptive Dormand–Prince 5(4) with dense output and event
 //!   location, and a fixed-step path for stiff penalty models.
 //! - [`params`] — parameter sets (TOML, serde) with validation that names the offending field.
-//! - [`terrain`] — ground surfaces (gravity, rolling resistance, friction, slope).
+//! - [`terrain`] — ground surfaces: the cylinder's planar surface, and 3-D terrains (height,
+//!   normal, material; planes, filleted profiles, height fields, filleted blocks).
+//! - [`multibody`] — 3-D rigid bodies (inertia, poses, quaternion kinematics, Newton–Euler).
 //! - [`actuator`] — leg actuation profiles (rest-to-rest cubic, linear-motor piston linkage).
 //! - [`controller`] — the event-driven leg controller (static and dynamic ranges).
 //! - [`cylinder`] — the planar (cylindrical) TRREx: geometry, the no-slip Newton–Euler model, the
@@ -19,5 +21,6 @@ pub mod controller;
 pub mod cylinder;
 pub mod integrate;
 pub mod joint;
+pub mod multibody;
 pub mod params;
 pub mod terrain;
