@@ -14,6 +14,8 @@
 //! - [`controller`] — the event-driven leg controller (static and dynamic ranges).
 //! - [`cylinder`] — the planar (cylindrical) TRREx: geometry, the no-slip Newton–Euler model, the
 //!   constraint-relaxation model, monitors and the simulation driver.
+//! - [`tracked`] — the tracked vehicle: driving theory, limit angles, skid-steer kinematics,
+//!   the 14-DOF drivetrain (modal analysis, time response).
 
 pub mod actuator;
 pub mod contact;
@@ -24,3 +26,4 @@ pub mod joint;
 pub mod multibody;
 pub mod params;
 pub mod terrain;
+pub mod tracked;

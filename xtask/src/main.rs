@@ -6,6 +6,7 @@
 //! - `bench` — benchmarks, reported as ratios against baselines measured in the same run.
 //! - `demo` — the main job: package the FMU, run the demo mission, write CSV and a plot.
 //! - `test` — every test: fmt, clippy, packaging, `cargo test`, conformance.
+//! - `tracked` — the tracked vehicle's 14-DOF drivetrain: modes and a torque-step response.
 
 mod bench;
 mod conformance;
@@ -13,6 +14,7 @@ mod demo;
 mod fmu;
 mod python;
 mod test;
+mod tracked;
 mod workspace;
 
 use clap::{Parser, Subcommand};
@@ -38,6 +40,8 @@ enum Task {
     Demo(demo::Args),
     /// Run every test (what CI runs).
     Test(test::Args),
+    /// Tracked vehicle drivetrain: modal analysis and torque-step response (target/tracked/).
+    Tracked(tracked::Args),
 }
 
 fn main() {
@@ -49,6 +53,7 @@ fn main() {
         Task::Bench(a) => bench::run(&a),
         Task::Demo(a) => demo::run(&a),
         Task::Test(a) => test::run(&a),
+        Task::Tracked(a) => tracked::run(&a),
     };
     if let Err(e) = result {
         eprintln!("xtask: error: {e:#}");
