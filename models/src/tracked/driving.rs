@@ -157,7 +157,7 @@ mod tests {
             slope: std::f64::consts::FRAC_PI_6,
             ..r
         };
-        let expect = 1000.0 * 0.1 * (3f64.sqrt() / 2.0) + 200.0 + 300.0 + 5000.0;
+        let expect = 1000.0 * 10.0 * 0.1 * (3f64.sqrt() / 2.0) + 200.0 + 300.0 + 5000.0;
         assert!((climb.total() - expect).abs() < 1e-9);
     }
 }
