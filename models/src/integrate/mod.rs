@@ -32,6 +32,7 @@
 use nalgebra::SVector;
 
 pub mod dopri5;
+pub mod dynamic;
 pub mod fixed;
 mod locate;
 

@@ -1,21 +1,76 @@
-//! The 3-D rigid multibody core: bodies, poses, quaternion kinematics, and (in the modules that
-//! build on them) joints, contact elements and the equations of motion of rover trees.
+//! The 3-D rigid multibody core: bodies, joints, force elements (springs, stops, actuators,
+//! wheel–terrain contact) and the equations of motion of rover trees with loop closures. It is
+//! built once for every wheeled or tracked model of the project: the lunar rover architectures,
+//! the roving and transformation modes of TRREx, and the tracked vehicle's rigid body.
 //!
-//! Frames and signs (shared by every 3-D model and [`crate::terrain::Terrain`]): a right-handed
-//! world frame with `x` forward, `y` left, `z` up; gravity `(0, 0, −g)`; Euler angles for output
-//! in the Z-Y-X (yaw, pitch, roll) convention of ROS REP-103 ([`pose`]). Units SI throughout.
+//! # Frames and signs
 //!
-//! Building blocks available now:
+//! A right-handed world frame with `x` forward, `y` left, `z` up (the frame of
+//! [`crate::terrain::Terrain`]); gravity `(0, 0, −g)`; Euler angles for output in the Z-Y-X
+//! (yaw, pitch, roll) convention of ROS REP-103 ([`pose`]: positive pitch is nose down).
+//! Units SI throughout.
+//!
+//! # Coordinates: reduced, with loop closures
+//!
+//! A rover is a tree of bodies (core, rockers, bogies, legs, steering brackets, wheels) with one
+//! closed loop at most per side (the rocker-bogie differential: rocker – link – bar – core).
+//! The core uses **reduced (joint) coordinates** ([`tree`]): a floating base (position and
+//! quaternion) plus one coordinate per joint degree of freedom, the mass matrix by the
+//! composite-rigid-body algorithm, bias forces by recursive Newton–Euler, a Cholesky solve; the
+//! few loop closures are scalar constraints with Lagrange multipliers and Baumgarte
+//! stabilisation. Why not maximal coordinates (every body free, joints as stabilised
+//! constraints):
+//!
+//! - accuracy: tree joints hold exactly, so no joint drifts or needs stabilising; only the loop
+//!   closures do, and they are two scalar equations solved to round-off at each evaluation;
+//! - speed: a rocker-bogie rover has 20 degrees of freedom in reduced coordinates against 96 in
+//!   maximal ones with about 80 constraint equations; the 20 × 20 mass matrix factorises in
+//!   about a microsecond;
+//! - step size: maximal coordinates with light links (1.1 kg bogies between 7 kg wheels and an
+//!   86 kg core) enforced by penalty or Baumgarte terms add stiff modes that set the explicit step;
+//!   in reduced coordinates the step is set by the physical stiffness only (wheel–ground
+//!   contact);
+//! - joint forces act along joint coordinates, so every actuator and spring torque has its
+//!   reaction on the parent by construction, and joint angles and rates (for PD laws, hard stops
+//!   and motor power `|τω|`) are states, not reconstructions.
+//!
+//! The price — the mass matrix depends on the configuration and is refactorised at every
+//! evaluation — is small at these sizes.
+//!
+//! # Integration
+//!
+//! Penalty contact (k = 500 N/mm with e = 1.2, c_max = 5 N s/mm on 7 kg wheels) is moderately
+//! stiff: the wheel bounce mode under ≈ 40 N is ≈ 240 rad/s and its damping rate ≈ 600 1/s. The
+//! models integrate with fixed-step RK4 on a run-time-sized state
+//! ([`crate::integrate::dynamic::Rk4Dyn`]) with the step chosen from that spectrum, as the
+//! cylinder's relaxed model does; the quaternions are renormalised after every step.
+//!
+//! # Parts
+//!
 //! - [`inertia::Inertia`] — mass, centre of mass and full inertia tensor, validated (positive
 //!   definite, triangle inequality), parallel-axis shifts, rigid combination.
 //! - [`pose::Pose`] — placements (quaternion + translation) and quaternion kinematics
 //!   (`q̇ = ½ q ⊗ ω` with norm stabilisation), Euler-angle output.
 //! - [`rigid_body::FreeBody`] / [`rigid_body::BodyState`] — one free body's 13 states and its
 //!   Newton–Euler equations (a ready right-hand side for single-body models).
+//! - [`spatial`] — 6-D motion/force algebra (Featherstone's convention).
+//! - [`tree::Tree`] — bodies and fixed, revolute, prismatic, spherical and free joints; loop
+//!   closures ([`tree::LoopConstraint`], a rod with a ball joint at each end); kinematics,
+//!   dynamics, energy and momentum.
+//! - [`elements`] — the pluggable [`elements::ForceElement`]s: joint spring-dampers, two-sided
+//!   hard stops (IMPACT law), joint actuators (PD + feed-forward, torque limit), and
+//!   [`elements::WheelContact`] (IMPACT normal law, stiction-transition friction, rolling
+//!   resistance, several contact points near edges).
+//! - [`system::Multibody`] — a tree plus its elements as one ODE, with the work put in and the
+//!   energy dissipated integrated alongside (energy balances close to integration accuracy).
 
+pub mod elements;
 pub mod inertia;
 pub mod pose;
 pub mod rigid_body;
+pub mod spatial;
+pub mod system;
+pub mod tree;
 
 pub use inertia::Inertia;
 pub use pose::Pose;
