@@ -59,6 +59,17 @@ pub enum Command {
         #[command(flatten)]
         run: RunArgs,
     },
+    /// Lunar rover architecture trade (figures of merit, normalisation, AHP, ranking).
+    Trade {
+        /// The trade description, e.g. scripts/lunar/trade.toml.
+        spec: PathBuf,
+        /// Use the thesis's own raw tables instead of simulations.
+        #[arg(long)]
+        thesis_data: bool,
+        /// Parent folder of the results (written to <OUT_DIR>/<name>/).
+        #[arg(long, default_value = "target/trade")]
+        out_dir: PathBuf,
+    },
 }
 
 /// Options shared by `simulate` and `run`.
@@ -133,6 +144,20 @@ fn dispatch(cli: Cli) -> Result<i32, MasterError> {
         }
         Command::Simulate { fmu, run } => simulate(&fmu, None, &run),
         Command::Run { script, fmu, run } => simulate(&fmu, Some(&script), &run),
+        Command::Trade {
+            spec,
+            thesis_data,
+            out_dir,
+        } => {
+            let opts = crate::trade::TradeOptions {
+                spec,
+                thesis_data,
+                out_dir,
+            };
+            let dir = crate::trade::run(&opts).map_err(MasterError::Config)?;
+            println!("trrex trade: wrote {}", dir.display());
+            Ok(0)
+        }
     }
 }
 

@@ -1,5 +1,6 @@
 //! `trrex`: an FMI 2.0 co-simulation master — FMU import (zip, XML, libloading), master
-//! algorithm, CSV results, SVG plots, and the rhai mission engine.
+//! algorithm, CSV results, SVG plots, the rhai mission engine, and the lunar rover trade
+//! (decision analysis on figures of merit, [`trade`]).
 
 pub mod cli;
 pub mod error;
@@ -9,3 +10,4 @@ pub mod master;
 pub mod plot;
 pub mod results;
 pub mod script;
+pub mod trade;
