@@ -115,7 +115,8 @@ pub struct RunArgs {
     /// Relative tolerance for the FMUs' solvers (fmi2SetupExperiment).
     #[arg(long)]
     pub tolerance: Option<f64>,
-    /// Print all FMU log messages (and instantiate with loggingOn).
+    /// Print all FMU log messages and a trace of the FMI calls (and instantiate with
+    /// loggingOn, every log category on).
     #[arg(long, visible_alias = "fmi-logging")]
     pub verbose: bool,
 }

@@ -366,14 +366,33 @@ fn cubic_profile_and_relaxed_formulation_run_through_the_fmu() {
     );
     unsafe { fmi2FreeInstance(c) };
 
-    let c = instantiate(&log);
-    assert_eq!(set_int(c, vr::FORMULATION, 1), Fmi2Status::OK);
-    init(c, 10.0);
-    let r = roll(c, 0.0, 20, 0.01);
-    let theta = f64::from_bits(r.last().unwrap()[0]);
-    assert!(theta.is_finite());
-    assert!(real(c, vr::F_N) > 0.0, "penalty contact carries the rover");
-    unsafe { fmi2FreeInstance(c) };
+    // The constraint-relaxation formulation through the FMU tracks the no-slip one on the
+    // same 2 s of controller-driven rolling (FMU defaults: leg A, Surface 1).
+    let run = |formulation: i32| {
+        let c = instantiate(&log);
+        assert_eq!(set_int(c, vr::FORMULATION, formulation), Fmi2Status::OK);
+        init(c, 10.0);
+        let r = roll(c, 0.0, 200, 0.01);
+        let f_n = real(c, vr::F_N);
+        unsafe { fmi2FreeInstance(c) };
+        (r, f_n)
+    };
+    let ((noslip, _), (relaxed, f_n)) = (run(0), run(1));
+    let angle = |r: &[u64; 3], i: usize| f64::from_bits(r[i]);
+    let theta_end = angle(noslip.last().unwrap(), 0);
+    assert!(
+        theta_end > 0.3,
+        "the controller rolls the rover: θ = {theta_end}"
+    );
+    let (mut d_theta, mut d_omega) = (0.0f64, 0.0f64);
+    for (a, b) in noslip.iter().zip(&relaxed) {
+        d_theta = d_theta.max((angle(a, 0) - angle(b, 0)).abs());
+        d_omega = d_omega.max((angle(a, 1) - angle(b, 1)).abs());
+    }
+    println!("relaxed vs no-slip through the FMU, 2 s: max |dθ| {d_theta:.2e} rad, max |dω| {d_omega:.2e} rad/s");
+    assert!(d_theta < 5e-4, "θ differs by {d_theta} rad");
+    assert!(d_omega < 1e-2, "ω differs by {d_omega} rad/s");
+    assert!(f_n > 0.0, "penalty contact carries the rover");
 }
 
 #[test]

@@ -1,40 +1,50 @@
-//! A logger that captures an FMU's messages, for Rust tests that call an FMU's exported C
-//! functions as an importer would (this crate's own tests and those of each FMU crate).
-//!
-//! Stable Rust cannot define a C-variadic function. On the x86-64 and AArch64 Linux ABIs a
-//! variadic call passing one pointer after the format reaches a function that declares that
-//! pointer as a sixth parameter in the same register — which is what the FMUs of this crate do:
-//! they always log with the format `"%s"` and the message as its one argument. The capture
-//! checks that format.
+//! A logger that captures an FMU's messages (feature `capture`), for Rust tests that call an
+//! FMU's exported C functions as an importer would (this crate's own tests and those of each
+//! FMU crate). It is the importer's real C-variadic logger ([`crate::importer`]), so the
+//! messages travel exactly as they do into the `trrex` runtime or a C importer.
 
+use crate::importer::{LogEnv, LogMessage, LogReceiver};
 use crate::types::*;
-use std::ffi::{c_char, CStr};
-use std::sync::Mutex;
+use std::sync::{Mutex, MutexGuard};
 
-/// Messages captured from an instance: (status, category, message).
-#[derive(Debug, Default)]
-pub struct LogCapture(pub Mutex<Vec<(Fmi2Status, String, String)>>);
+/// One captured message: (status, category, text).
+pub type Entry = (Fmi2Status, String, String);
+
+/// The receiver behind a [`LogCapture`].
+#[derive(Default)]
+pub struct Recorder {
+    entries: Mutex<Vec<Entry>>,
+    /// Formats other than `"%s"` (the FMUs of this crate always log through `"%s"`).
+    odd_formats: Mutex<Vec<String>>,
+}
+
+impl LogReceiver for Recorder {
+    fn receive(&self, m: &LogMessage<'_>) {
+        if m.format != "%s" {
+            lock(&self.odd_formats).push(m.format.to_owned());
+        }
+        lock(&self.entries).push((m.status, m.category.to_owned(), m.text.to_owned()));
+    }
+}
+
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Messages captured from the instances given [`LogCapture::callbacks`].
+pub struct LogCapture(Box<LogEnv<Recorder>>);
+
+impl Default for LogCapture {
+    fn default() -> Self {
+        Self(LogEnv::new(Recorder::default()))
+    }
+}
 
 impl LogCapture {
-    /// The callbacks struct to pass to `fmi2Instantiate`: the capturing logger, no memory
-    /// functions, `componentEnvironment` = this capture (which must outlive the instance).
+    /// The callbacks struct to pass to `fmi2Instantiate`: the C logger, `calloc`/`free`,
+    /// `componentEnvironment` = this capture (which must outlive the instance).
     pub fn callbacks(&self) -> fmi2CallbackFunctions {
-        type Plain = unsafe extern "C" fn(
-            fmi2ComponentEnvironment,
-            fmi2String,
-            Fmi2Status,
-            fmi2String,
-            fmi2String,
-            *const c_char,
-        );
-        fmi2CallbackFunctions {
-            // SAFETY: see the module docs.
-            logger: Some(unsafe { std::mem::transmute::<Plain, fmi2CallbackLogger>(capture) }),
-            allocate_memory: None,
-            free_memory: None,
-            step_finished: None,
-            component_environment: self as *const Self as *mut _,
-        }
+        self.0.callbacks()
     }
 
     /// The last message logged with status `fmi2Error` ("" if none).
@@ -47,26 +57,13 @@ impl LogCapture {
             .unwrap_or_default()
     }
 
-    /// The captured messages.
-    pub fn entries(&self) -> std::sync::MutexGuard<'_, Vec<(Fmi2Status, String, String)>> {
-        self.0.lock().unwrap_or_else(|e| e.into_inner())
+    /// The captured messages. Panics if any came with a format other than `"%s"`.
+    pub fn entries(&self) -> MutexGuard<'_, Vec<Entry>> {
+        let odd = lock(&self.0.receiver().odd_formats);
+        assert!(
+            odd.is_empty(),
+            "messages logged with formats other than \"%s\": {odd:?}"
+        );
+        lock(&self.0.receiver().entries)
     }
-}
-
-/// The capturing logger (declared with the one `"%s"` argument as a sixth parameter).
-unsafe extern "C" fn capture(
-    env: fmi2ComponentEnvironment,
-    _name: fmi2String,
-    status: Fmi2Status,
-    category: fmi2String,
-    format: fmi2String,
-    arg: *const c_char,
-) {
-    // SAFETY: `env` is the `LogCapture` whose `callbacks()` the instance was given; the FMU
-    // passes NUL-terminated strings.
-    let log = &*(env as *const LogCapture);
-    assert_eq!(CStr::from_ptr(format).to_str().unwrap(), "%s");
-    let cat = CStr::from_ptr(category).to_string_lossy().into_owned();
-    let msg = CStr::from_ptr(arg).to_string_lossy().into_owned();
-    log.entries().push((status, cat, msg));
 }

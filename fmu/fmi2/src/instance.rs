@@ -9,7 +9,7 @@
 //! failure or a caught panic moves the instance into the `Error` state, from which
 //! `fmi2Reset` recovers.
 
-use crate::logger::{Category, Logger};
+use crate::logger::{Category, Logger, Outbox};
 use crate::model::{FmuModel, StepOutcome};
 use crate::resources::parse_resource_location;
 use crate::types::{fmi2CallbackFunctions, Fmi2Status, Fmi2StatusKind};
@@ -132,10 +132,10 @@ fn time_eps(t: f64) -> f64 {
     TIME_TOLERANCE * t.abs().max(1.0)
 }
 
-/// A saved FMU state (`fmi2FMUstate` points at one of these).
+/// A saved FMU state (what an `fmi2FMUstate` stands for; which model it belongs to is
+/// checked by [`crate::handles`] before one reaches [`Instance::restore`]).
 #[derive(Clone)]
 pub struct SavedState<M> {
-    tag: u64,
     model: M,
     clock: Clock,
 }
@@ -177,11 +177,13 @@ pub struct Instance<M: FmuModel> {
     strings: Vec<CString>,
 }
 
-/// Tag stored in saved states so a state from another model type is refused.
-fn type_tag(guid: &str) -> u64 {
-    guid.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| {
-        (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
-    })
+/// An `fmi2Instantiate` that was refused: why, and the messages saying so (to deliver).
+#[derive(Debug)]
+pub struct Refused {
+    /// The reason.
+    pub reason: String,
+    /// The logged messages, if the importer's logger takes them.
+    pub outbox: Option<Outbox>,
 }
 
 const SERIAL_MAGIC: &[u8; 8] = b"TRRXFS01";
@@ -196,11 +198,14 @@ impl<M: FmuModel> Instance<M> {
         resource_location: Option<&str>,
         callbacks: fmi2CallbackFunctions,
         logging_on: bool,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, Refused> {
         let logger = Logger::new(callbacks, name.unwrap_or(""), logging_on);
-        let fail = |msg: String| {
-            logger.log(Fmi2Status::ERROR, &format!("fmi2Instantiate: {msg}"));
-            msg
+        let fail = |reason: String| {
+            logger.log(Fmi2Status::ERROR, &format!("fmi2Instantiate: {reason}"));
+            Refused {
+                reason,
+                outbox: logger.take_outbox(),
+            }
         };
         let Some(_) = name.filter(|n| !n.is_empty()) else {
             return Err(fail("the instance name is NULL or empty".into()));
@@ -269,10 +274,6 @@ impl<M: FmuModel> Instance<M> {
 
     /// Checks that `function` may be called now; logs the refusal.
     pub fn allowed(&self, function: &str, mask: u16) -> Result<(), Fmi2Status> {
-        if self.logger.enabled(Category::All) {
-            self.logger
-                .log_in(Category::All, Fmi2Status::OK, &format!("{function} called"));
-        }
         if mask & self.clock.state as u16 != 0 {
             Ok(())
         } else {
@@ -702,7 +703,6 @@ impl<M: FmuModel> Instance<M> {
     pub fn save(&self) -> Result<SavedState<M>, Fmi2Status> {
         self.allowed("fmi2GetFMUstate", mask::ANY_BUT_FATAL)?;
         Ok(SavedState {
-            tag: type_tag(&self.guid),
             model: self.model.clone(),
             clock: self.clock,
         })
@@ -713,9 +713,6 @@ impl<M: FmuModel> Instance<M> {
         const F: &str = "fmi2SetFMUstate";
         if let Err(s) = self.allowed(F, mask::ANY_BUT_FATAL) {
             return s;
-        }
-        if saved.tag != type_tag(&self.guid) {
-            return self.fail(Fmi2Status::ERROR, F, "the state belongs to another FMU");
         }
         self.model = saved.model.clone();
         self.clock = saved.clock;
@@ -788,7 +785,6 @@ impl<M: FmuModel> Instance<M> {
             ));
         }
         Ok(SavedState {
-            tag: type_tag(&self.guid),
             model,
             clock: Clock {
                 state,

@@ -12,8 +12,22 @@
 //! - [`model`] — the [`FmuModel`] trait.
 //! - [`instance`] — one instance: state machine, argument checks, time, FMU states.
 //! - [`exports`] — pointer handling and `catch_unwind` around every call.
+//! - [`handles`] — the table of live instances and FMU states behind the opaque handles.
 //! - [`resources`], [`logger`] — resource location URIs, the importer's logger.
-//! - [`capture`] — a capturing logger for Rust tests that call the C functions.
+//!
+//! Behind features, never in an FMU binary (the FMU crates enable them only as
+//! dev-dependencies; `cargo xtask conformance` checks the packaged `.so` holds none of it):
+//! - `importer` — module `importer`: the importer's half of the callbacks, the C-variadic logger
+//!   written in C (stable Rust cannot define one), used by the `trrex` runtime;
+//! - `capture` — module `capture`: a logger recording an FMU's messages, for Rust tests that call
+//!   an FMU's exported functions as an importer would. An FMU crate's `Cargo.toml`:
+//!
+//!   ```toml
+//!   [dependencies]
+//!   trrex-fmi2.workspace = true
+//!   [dev-dependencies]
+//!   trrex-fmi2 = { workspace = true, features = ["capture"] }
+//!   ```
 //!
 //! ## What the export guarantees (FMI2-CONFORMANCE items 4-18)
 //! - `fmi2Instantiate` returns NULL, after a logged reason, for a NULL/empty instance name, a
@@ -25,12 +39,28 @@
 //!   `fmi2Error` with a message and change nothing.
 //! - A model failure inside a step gives `fmi2Discard` (with `fmi2LastSuccessfulTime`) or
 //!   `fmi2Error` (the instance's Error state; `fmi2Reset` recovers). A panic gives `fmi2Error`.
-//! - No global mutable state, no thread-locals: instances are independent across threads.
-//!   Crates exporting an FMU should link with `-z nodelete` (see the cylinder's build.rs) so
+//! - Handles, not pointers: `fmi2Component` and `fmi2FMUstate` name slots of a handle table
+//!   ([`handles`]), so a freed, foreign or made-up handle gives `fmi2Error` without a read of
+//!   freed memory. The table is the only state shared between instances; no thread-locals:
+//!   instances are independent across threads.
+//! - The importer's logger is called after a call is done with the instance, so it may call
+//!   back into the FMU. Logged: model events (`logEvents`) and every warning, discard and error
+//!   with its reason (`logStatus…`); no trace of the calls themselves ([`logger`]).
+//! - Crates exporting an FMU should link with `-z nodelete` (see the cylinder's build.rs) so
 //!   `dlclose` never unmaps code the Rust runtime may still reference.
+//!
+//! ## Unsafe code
+//! `unsafe_op_in_unsafe_fn` and `clippy::undocumented_unsafe_blocks` are denied: every unsafe
+//! operation sits in its own block with a `// SAFETY:` line saying why it holds.
 
+#![deny(unsafe_op_in_unsafe_fn, clippy::undocumented_unsafe_blocks)]
+
+#[cfg(feature = "capture")]
 pub mod capture;
 pub mod exports;
+pub mod handles;
+#[cfg(feature = "importer")]
+pub mod importer;
 pub mod instance;
 pub mod logger;
 pub mod model;
@@ -52,6 +82,7 @@ pub use variable::{Causality, Initial, Start, VarType, Variability, Variable};
 macro_rules! export_fmi2 {
     ($model:ty) => {
         #[allow(non_snake_case, clippy::missing_safety_doc)]
+        #[deny(unsafe_op_in_unsafe_fn)]
         mod __trrex_fmi2_exports {
             use super::*;
             use $crate::exports as e;
@@ -73,7 +104,8 @@ macro_rules! export_fmi2 {
                 n: usize,
                 cats: *const fmi2String,
             ) -> Fmi2Status {
-                e::set_debug_logging::<M>(c, on, n, cats)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::set_debug_logging::<M>(c, on, n, cats) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2Instantiate(
@@ -85,11 +117,15 @@ macro_rules! export_fmi2 {
                 visible: fmi2Boolean,
                 logging_on: fmi2Boolean,
             ) -> fmi2Component {
-                e::instantiate::<M>(name, ty, guid, resources, functions, visible, logging_on)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe {
+                    e::instantiate::<M>(name, ty, guid, resources, functions, visible, logging_on)
+                }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
-                e::free_instance::<M>(c)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::free_instance::<M>(c) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetupExperiment(
@@ -100,23 +136,28 @@ macro_rules! export_fmi2 {
                 stop_defined: fmi2Boolean,
                 stop: fmi2Real,
             ) -> Fmi2Status {
-                e::setup_experiment::<M>(c, tol_defined, tol, start, stop_defined, stop)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::setup_experiment::<M>(c, tol_defined, tol, start, stop_defined, stop) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2EnterInitializationMode(c: fmi2Component) -> Fmi2Status {
-                e::enter_initialization_mode::<M>(c)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::enter_initialization_mode::<M>(c) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2ExitInitializationMode(c: fmi2Component) -> Fmi2Status {
-                e::exit_initialization_mode::<M>(c)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::exit_initialization_mode::<M>(c) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2Terminate(c: fmi2Component) -> Fmi2Status {
-                e::terminate::<M>(c)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::terminate::<M>(c) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2Reset(c: fmi2Component) -> Fmi2Status {
-                e::reset::<M>(c)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::reset::<M>(c) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetReal(
@@ -125,7 +166,8 @@ macro_rules! export_fmi2 {
                 n: usize,
                 v: *mut fmi2Real,
             ) -> Fmi2Status {
-                e::get_real::<M>(c, vr, n, v)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::get_real::<M>(c, vr, n, v) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetInteger(
@@ -134,7 +176,8 @@ macro_rules! export_fmi2 {
                 n: usize,
                 v: *mut fmi2Integer,
             ) -> Fmi2Status {
-                e::get_integer::<M>(c, vr, n, v)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::get_integer::<M>(c, vr, n, v) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetBoolean(
@@ -143,7 +186,8 @@ macro_rules! export_fmi2 {
                 n: usize,
                 v: *mut fmi2Boolean,
             ) -> Fmi2Status {
-                e::get_boolean::<M>(c, vr, n, v)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::get_boolean::<M>(c, vr, n, v) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetString(
@@ -152,7 +196,8 @@ macro_rules! export_fmi2 {
                 n: usize,
                 v: *mut fmi2String,
             ) -> Fmi2Status {
-                e::get_string::<M>(c, vr, n, v)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::get_string::<M>(c, vr, n, v) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetReal(
@@ -161,7 +206,8 @@ macro_rules! export_fmi2 {
                 n: usize,
                 v: *const fmi2Real,
             ) -> Fmi2Status {
-                e::set_real::<M>(c, vr, n, v)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::set_real::<M>(c, vr, n, v) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetInteger(
@@ -170,7 +216,8 @@ macro_rules! export_fmi2 {
                 n: usize,
                 v: *const fmi2Integer,
             ) -> Fmi2Status {
-                e::set_integer::<M>(c, vr, n, v)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::set_integer::<M>(c, vr, n, v) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetBoolean(
@@ -179,7 +226,8 @@ macro_rules! export_fmi2 {
                 n: usize,
                 v: *const fmi2Boolean,
             ) -> Fmi2Status {
-                e::set_boolean::<M>(c, vr, n, v)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::set_boolean::<M>(c, vr, n, v) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetString(
@@ -188,28 +236,32 @@ macro_rules! export_fmi2 {
                 n: usize,
                 v: *const fmi2String,
             ) -> Fmi2Status {
-                e::set_string::<M>(c, vr, n, v)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::set_string::<M>(c, vr, n, v) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetFMUstate(
                 c: fmi2Component,
                 s: *mut fmi2FMUstate,
             ) -> Fmi2Status {
-                e::get_fmu_state::<M>(c, s)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::get_fmu_state::<M>(c, s) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetFMUstate(
                 c: fmi2Component,
                 s: fmi2FMUstate,
             ) -> Fmi2Status {
-                e::set_fmu_state::<M>(c, s)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::set_fmu_state::<M>(c, s) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2FreeFMUstate(
                 c: fmi2Component,
                 s: *mut fmi2FMUstate,
             ) -> Fmi2Status {
-                e::free_fmu_state::<M>(c, s)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::free_fmu_state::<M>(c, s) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
@@ -217,7 +269,8 @@ macro_rules! export_fmi2 {
                 s: fmi2FMUstate,
                 size: *mut usize,
             ) -> Fmi2Status {
-                e::serialized_fmu_state_size::<M>(c, s, size)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::serialized_fmu_state_size::<M>(c, s, size) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SerializeFMUstate(
@@ -226,7 +279,8 @@ macro_rules! export_fmi2 {
                 bytes: *mut fmi2Byte,
                 size: usize,
             ) -> Fmi2Status {
-                e::serialize_fmu_state::<M>(c, s, bytes, size)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::serialize_fmu_state::<M>(c, s, bytes, size) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
@@ -235,7 +289,8 @@ macro_rules! export_fmi2 {
                 size: usize,
                 s: *mut fmi2FMUstate,
             ) -> Fmi2Status {
-                e::deserialize_fmu_state::<M>(c, bytes, size, s)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::deserialize_fmu_state::<M>(c, bytes, size, s) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
@@ -247,7 +302,8 @@ macro_rules! export_fmi2 {
                 _dv_known: *const fmi2Real,
                 _dv_unknown: *mut fmi2Real,
             ) -> Fmi2Status {
-                e::get_directional_derivative::<M>(c)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::get_directional_derivative::<M>(c) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
@@ -257,7 +313,8 @@ macro_rules! export_fmi2 {
                 _order: *const fmi2Integer,
                 _v: *const fmi2Real,
             ) -> Fmi2Status {
-                e::set_real_input_derivatives::<M>(c)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::set_real_input_derivatives::<M>(c) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
@@ -267,7 +324,8 @@ macro_rules! export_fmi2 {
                 _order: *const fmi2Integer,
                 _v: *mut fmi2Real,
             ) -> Fmi2Status {
-                e::get_real_output_derivatives::<M>(c)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::get_real_output_derivatives::<M>(c) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2DoStep(
@@ -276,11 +334,13 @@ macro_rules! export_fmi2 {
                 h: fmi2Real,
                 no_set_prior: fmi2Boolean,
             ) -> Fmi2Status {
-                e::do_step::<M>(c, t, h, no_set_prior)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::do_step::<M>(c, t, h, no_set_prior) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2CancelStep(c: fmi2Component) -> Fmi2Status {
-                e::cancel_step::<M>(c)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::cancel_step::<M>(c) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetStatus(
@@ -288,7 +348,8 @@ macro_rules! export_fmi2 {
                 k: Fmi2StatusKind,
                 v: *mut Fmi2Status,
             ) -> Fmi2Status {
-                e::get_status::<M>(c, k, v)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::get_status::<M>(c, k, v) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetRealStatus(
@@ -296,7 +357,8 @@ macro_rules! export_fmi2 {
                 k: Fmi2StatusKind,
                 v: *mut fmi2Real,
             ) -> Fmi2Status {
-                e::get_real_status::<M>(c, k, v)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::get_real_status::<M>(c, k, v) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetIntegerStatus(
@@ -304,7 +366,8 @@ macro_rules! export_fmi2 {
                 k: Fmi2StatusKind,
                 v: *mut fmi2Integer,
             ) -> Fmi2Status {
-                e::get_integer_status::<M>(c, k, v)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::get_integer_status::<M>(c, k, v) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetBooleanStatus(
@@ -312,7 +375,8 @@ macro_rules! export_fmi2 {
                 k: Fmi2StatusKind,
                 v: *mut fmi2Boolean,
             ) -> Fmi2Status {
-                e::get_boolean_status::<M>(c, k, v)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::get_boolean_status::<M>(c, k, v) }
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetStringStatus(
@@ -320,7 +384,8 @@ macro_rules! export_fmi2 {
                 k: Fmi2StatusKind,
                 v: *mut fmi2String,
             ) -> Fmi2Status {
-                e::get_string_status::<M>(c, k, v)
+                // SAFETY: the importer keeps the FMI 2.0 calling contract.
+                unsafe { e::get_string_status::<M>(c, k, v) }
             }
 
             // Every export has exactly the header's signature.

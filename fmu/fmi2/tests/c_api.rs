@@ -1,6 +1,13 @@
 //! The exported C functions, called directly from Rust as an importer would: the state
 //! machine (legal and illegal sequences), value checks, steps, status queries, FMU states,
-//! reset, threads. The test model is in `common/mod.rs`.
+//! reset, threads, handles that are not (or no longer) live, and a logger that calls back.
+//! The test model is in `common/mod.rs`.
+//!
+//! Every `unsafe` block calls the FMU's C functions under the FMI 2.0 contract: handles from
+//! `fmi2Instantiate`/`fmi2GetFMUstate` (or deliberately bad ones, which the FMU must refuse),
+//! pointers to locals that outlive the call, sizes that match.
+
+#![deny(clippy::undocumented_unsafe_blocks)]
 
 mod common;
 
@@ -18,6 +25,7 @@ fn guid() -> CString {
 /// An instance in the Instantiated state, logging into `log`.
 fn instantiate(log: &Log) -> fmi2Component {
     let cb = log.callbacks();
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     let c = unsafe {
         fmi2Instantiate(
             c"lag1".as_ptr(),
@@ -36,6 +44,7 @@ fn instantiate(log: &Log) -> fmi2Component {
 /// An instance initialized at t = 0 with stop time `stop`.
 fn initialized(log: &Log, stop: f64) -> fmi2Component {
     let c = instantiate(log);
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe {
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, stop), Fmi2Status::OK);
         assert_eq!(fmi2EnterInitializationMode(c), Fmi2Status::OK);
@@ -46,11 +55,13 @@ fn initialized(log: &Log, stop: f64) -> fmi2Component {
 
 fn get_real(c: fmi2Component, vr: u32) -> (Fmi2Status, f64) {
     let mut v = f64::NAN;
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     let s = unsafe { fmi2GetReal(c, &vr, 1, &mut v) };
     (s, v)
 }
 
 fn set_real(c: fmi2Component, vr: u32, v: f64) -> Fmi2Status {
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe { fmi2SetReal(c, &vr, 1, &v) }
 }
 
@@ -64,6 +75,7 @@ fn table_and_description_are_consistent() {
     assert!(xml.contains(
         "<InitialUnknowns>\n      <Unknown index=\"4\"/>\n      <Unknown index=\"9\"/>\n      <Unknown index=\"10\"/>\n"
     ));
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe {
         assert_eq!(CStr::from_ptr(fmi2GetVersion()).to_str().unwrap(), "2.0");
         assert_eq!(
@@ -101,6 +113,7 @@ fn instantiate_refuses_bad_requests_with_a_reason() {
         ),
     ];
     for (name, ty, guid, why) in cases {
+        // SAFETY: the FMI 2.0 contract (see the module docs).
         let c = unsafe { fmi2Instantiate(name, ty, guid, null(), &cb, 0, 0) };
         assert!(c.is_null(), "{why}");
         assert!(
@@ -110,6 +123,7 @@ fn instantiate_refuses_bad_requests_with_a_reason() {
         );
     }
     // NULL callbacks struct and NULL resource location are accepted.
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     let c = unsafe {
         fmi2Instantiate(
             c"x".as_ptr(),
@@ -122,14 +136,16 @@ fn instantiate_refuses_bad_requests_with_a_reason() {
         )
     };
     assert!(!c.is_null());
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe { fmi2FreeInstance(c) };
 }
 
 #[test]
 fn callbacks_are_copied_not_kept() {
-    let log = Log::default();
+    let (log, stale) = (Log::default(), Log::default());
     let c = {
-        let cb = Box::new(log.callbacks());
+        let mut cb = Box::new(log.callbacks());
+        // SAFETY: the FMI 2.0 contract (see the module docs).
         let c = unsafe {
             fmi2Instantiate(
                 c"x".as_ptr(),
@@ -141,9 +157,15 @@ fn callbacks_are_copied_not_kept() {
                 0,
             )
         };
-        drop(cb); // the importer frees its struct
+        // The importer reuses, then frees its struct. Overwritten first (volatile, so the
+        // store before the free is not optimised away): freed memory usually still holds the
+        // old bytes, so a kept pointer would go unseen otherwise.
+        // SAFETY: `cb` is a live, aligned, exclusively owned box.
+        unsafe { std::ptr::write_volatile(&mut *cb, stale.callbacks()) };
+        drop(cb);
         c
     };
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe {
         assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), Fmi2Status::ERROR);
         fmi2FreeInstance(c);
@@ -151,12 +173,17 @@ fn callbacks_are_copied_not_kept() {
     assert!(log
         .last_error()
         .contains("not allowed in state Instantiated"));
+    assert!(
+        stale.entries().is_empty(),
+        "the FMU used the importer's struct after fmi2Instantiate"
+    );
 }
 
 #[test]
 fn legal_sequence_integrates_exactly() {
     let log = Log::default();
     let c = instantiate(&log);
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe {
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, 0.3), Fmi2Status::OK);
         assert_eq!(set_real(c, TAU, 0.25), Fmi2Status::OK);
@@ -186,6 +213,7 @@ fn legal_sequence_integrates_exactly() {
 fn calls_out_of_order_are_refused_without_harm() {
     let log = Log::default();
     let c = instantiate(&log);
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe {
         assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), Fmi2Status::ERROR);
         assert_eq!(get_real(c, Y).0, Fmi2Status::ERROR);
@@ -223,6 +251,7 @@ fn calls_out_of_order_are_refused_without_harm() {
 fn bad_values_are_rejected_and_name_the_variable() {
     let log = Log::default();
     let c = instantiate(&log);
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe {
         assert_eq!(set_real(c, 999, 1.0), Fmi2Status::ERROR);
         assert!(log.last_error().contains("unknown value reference 999"));
@@ -267,6 +296,7 @@ fn bad_values_are_rejected_and_name_the_variable() {
 fn step_arguments_are_checked() {
     let log = Log::default();
     let c = initialized(&log, 1.0);
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe {
         assert_eq!(fmi2DoStep(c, 0.0, 0.0, 1), Fmi2Status::ERROR);
         assert_eq!(fmi2DoStep(c, 0.0, -0.1, 1), Fmi2Status::ERROR);
@@ -292,6 +322,7 @@ fn step_arguments_are_checked() {
 fn discard_and_terminate_are_reported_through_status_functions() {
     let log = Log::default();
     let c = initialized(&log, 10.0);
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe {
         assert_eq!(fmi2DoStep(c, 0.0, 0.5, 1), Fmi2Status::OK);
         let mut s = Fmi2Status::OK;
@@ -331,6 +362,7 @@ fn discard_and_terminate_are_reported_through_status_functions() {
     }
     // A model that asks to stop: Discard with fmi2Terminated true.
     let c = instantiate(&log);
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe {
         assert_eq!(set_real(c, DONE, 0.2), Fmi2Status::OK);
         assert_eq!(fmi2EnterInitializationMode(c), Fmi2Status::OK);
@@ -348,6 +380,7 @@ fn discard_and_terminate_are_reported_through_status_functions() {
 fn a_panic_becomes_an_error_and_reset_recovers() {
     let log = Log::default();
     let c = initialized(&log, 10.0);
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe {
         assert_eq!(fmi2SetBoolean(c, &PANIC, 1, &FMI2_TRUE), Fmi2Status::OK);
         assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), Fmi2Status::ERROR);
@@ -368,6 +401,7 @@ fn run(c: fmi2Component, t0: f64, n: usize, h: f64) -> Vec<f64> {
     (0..n)
         .map(|i| {
             assert_eq!(set_real(c, U, (i as f64 * 0.37).sin()), Fmi2Status::OK);
+            // SAFETY: the FMI 2.0 contract (see the module docs).
             assert_eq!(unsafe { fmi2DoStep(c, t, h, 0) }, Fmi2Status::OK);
             t += h;
             get_real(c, Y).1
@@ -379,6 +413,7 @@ fn run(c: fmi2Component, t0: f64, n: usize, h: f64) -> Vec<f64> {
 fn fmu_state_round_trips_bit_for_bit() {
     let log = Log::default();
     let c = initialized(&log, 100.0);
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe {
         run(c, 0.0, 5, 0.1);
         let mut state: fmi2FMUstate = null_mut();
@@ -452,6 +487,7 @@ fn fmu_state_round_trips_bit_for_bit() {
 fn reset_gives_a_bit_identical_second_run() {
     let log = Log::default();
     let c = initialized(&log, 100.0);
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe {
         let first = run(c, 0.0, 20, 0.05);
         assert_eq!(fmi2Reset(c), Fmi2Status::OK);
@@ -480,6 +516,7 @@ fn instances_on_two_threads_are_independent() {
                     let log = Log::default();
                     let c = initialized(&log, 100.0);
                     let y = run(c, 0.0, 200, 0.01);
+                    // SAFETY: the FMI 2.0 contract (see the module docs).
                     unsafe { fmi2FreeInstance(c) };
                     y.iter().map(|v| v.to_bits()).collect()
                 })
@@ -494,10 +531,21 @@ fn instances_on_two_threads_are_independent() {
 fn strings_are_copied_in_and_stay_valid_until_the_next_call() {
     let log = Log::default();
     let c = instantiate(&log);
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe {
-        let text = CString::new("rover 100%s").unwrap();
-        assert_eq!(fmi2SetString(c, &LABEL, 1, &text.as_ptr()), Fmi2Status::OK);
-        drop(text); // the FMU copied it
+        let mut text = b"rover 100%s\0".to_vec();
+        assert_eq!(
+            fmi2SetString(c, &LABEL, 1, &(text.as_ptr() as fmi2String)),
+            Fmi2Status::OK
+        );
+        // Overwritten (volatile, so the stores before the free stay), then freed: a kept
+        // pointer would read the overwritten bytes (freed memory alone usually still holds
+        // the old ones).
+        let n = text.len() - 1;
+        for b in &mut text[..n] {
+            std::ptr::write_volatile(b, b'#');
+        }
+        drop(text);
         assert_eq!(fmi2SetString(c, &LABEL, 1, &null()), Fmi2Status::ERROR);
         assert_eq!(fmi2EnterInitializationMode(c), Fmi2Status::OK);
         let mut out: fmi2String = null();
@@ -513,6 +561,7 @@ fn strings_are_copied_in_and_stay_valid_until_the_next_call() {
 fn logging_respects_categories() {
     let log = Log::default();
     let c = instantiate(&log);
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe {
         // logEvents is off with loggingOn = false: initialization is silent.
         assert_eq!(fmi2EnterInitializationMode(c), Fmi2Status::OK);
@@ -535,14 +584,151 @@ fn logging_respects_categories() {
         let n = log.entries().len();
         assert_eq!(fmi2DoStep(c, 0.0, -1.0, 1), Fmi2Status::ERROR);
         assert_eq!(log.entries().len(), n);
-        assert_eq!(fmi2SetDebugLogging(c, 1, 0, null()), Fmi2Status::OK);
-        assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), Fmi2Status::OK);
-        let entries = log.entries();
-        assert!(entries
-            .iter()
-            .any(|(_, cat, m)| cat == "logAll" && m.contains("fmi2DoStep")));
-        drop(entries);
         fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn every_category_on_logs_events_and_problems_but_no_call_trace() {
+    // As an importer honouring `nCategories = 0` (all categories) does: many legal calls,
+    // three steps with a model event, one refused call, one discard.
+    let log = Log::default();
+    let c = initialized(&log, 10.0);
+    // SAFETY: the FMI 2.0 contract (see the module docs).
+    unsafe {
+        assert_eq!(fmi2SetDebugLogging(c, 1, 0, null()), Fmi2Status::OK);
+        let mut t = 0.0;
+        for _ in 0..4 {
+            assert_eq!(set_real(c, U, 0.5), Fmi2Status::OK);
+            assert_eq!(fmi2DoStep(c, t, 0.1, 1), Fmi2Status::OK);
+            assert_eq!(get_real(c, Y).0, Fmi2Status::OK);
+            t += 0.1;
+        }
+        assert_eq!(set_real(c, Y, 1.0), Fmi2Status::ERROR);
+        assert_eq!(fmi2SetBoolean(c, &DISCARD, 1, &FMI2_TRUE), Fmi2Status::OK);
+        assert_eq!(fmi2DoStep(c, t, 0.1, 1), Fmi2Status::DISCARD);
+        fmi2FreeInstance(c);
+    }
+    let entries = log.entries();
+    let summary: Vec<(i32, &str)> = entries.iter().map(|(s, c, _)| (s.0, c.as_str())).collect();
+    assert_eq!(
+        summary,
+        [
+            (Fmi2Status::OK.0, "logEvents"),
+            (Fmi2Status::ERROR.0, "logStatusError"),
+            (Fmi2Status::DISCARD.0, "logStatusDiscard"),
+        ],
+        "one event, one error, one discard, nothing else: {entries:?}"
+    );
+    assert!(entries[0].2.contains("third step"), "{entries:?}");
+}
+
+#[test]
+fn freed_foreign_and_mistyped_handles_are_refused() {
+    let log = Log::default();
+    let c = initialized(&log, 10.0);
+    // SAFETY: the FMI 2.0 contract (see the module docs); the bad handles are the point.
+    unsafe {
+        let mut state: fmi2FMUstate = null_mut();
+        assert_eq!(fmi2GetFMUstate(c, &mut state), Fmi2Status::OK);
+        // A state is not an instance, an instance is not a state.
+        assert_eq!(fmi2DoStep(state, 0.0, 0.1, 1), Fmi2Status::ERROR);
+        assert_eq!(fmi2SetFMUstate(c, c), Fmi2Status::ERROR);
+        let mut wrong = c;
+        assert_eq!(fmi2FreeFMUstate(c, &mut wrong), Fmi2Status::ERROR);
+        // An address that never was a handle.
+        let mut local = 0u64;
+        let bogus = &mut local as *mut u64 as fmi2Component;
+        assert_eq!(fmi2DoStep(bogus, 0.0, 0.1, 1), Fmi2Status::ERROR);
+        fmi2FreeInstance(bogus);
+        // A freed state, then a freed instance: refused, even once their slots are reused.
+        let stale_state = state;
+        assert_eq!(fmi2FreeFMUstate(c, &mut state), Fmi2Status::OK);
+        assert_eq!(fmi2SetFMUstate(c, stale_state), Fmi2Status::ERROR);
+        fmi2FreeInstance(c);
+        assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), Fmi2Status::ERROR);
+        assert_eq!(get_real(c, Y).0, Fmi2Status::ERROR);
+        fmi2FreeInstance(c); // a second free does nothing
+        let d = initialized(&log, 10.0);
+        assert_ne!(d, c, "a new instance gets a new handle");
+        assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), Fmi2Status::ERROR);
+        let mut again: fmi2FMUstate = null_mut();
+        assert_eq!(fmi2GetFMUstate(d, &mut again), Fmi2Status::OK);
+        assert_ne!(again, stale_state);
+        assert_eq!(fmi2SetFMUstate(d, stale_state), Fmi2Status::ERROR);
+        assert_eq!(fmi2DoStep(d, 0.0, 0.1, 1), Fmi2Status::OK);
+        assert_eq!(fmi2FreeFMUstate(d, &mut again), Fmi2Status::OK);
+        fmi2FreeInstance(d);
+    }
+}
+
+/// A logger that, for every message, calls back into the instance it logs for.
+#[derive(Default)]
+struct CallsBack {
+    component: std::sync::atomic::AtomicPtr<std::ffi::c_void>,
+    /// (category, fmi2LastSuccessfulTime and y read from inside the logger).
+    seen: std::sync::Mutex<Vec<(String, f64, f64)>>,
+}
+
+impl trrex_fmi2::importer::LogReceiver for CallsBack {
+    fn receive(&self, m: &trrex_fmi2::importer::LogMessage<'_>) {
+        let c = self.component.load(std::sync::atomic::Ordering::SeqCst);
+        let mut t = f64::NAN;
+        // SAFETY: the FMI 2.0 contract; `c` is the live instance that is logging.
+        let s = unsafe { fmi2GetRealStatus(c, Fmi2StatusKind::LAST_SUCCESSFUL_TIME, &mut t) };
+        assert_eq!(s, Fmi2Status::OK);
+        let y = get_real(c, Y).1;
+        self.seen
+            .lock()
+            .unwrap()
+            .push((m.category.to_owned(), t, y));
+    }
+}
+
+#[test]
+fn the_logger_is_called_after_the_call_is_done_with_the_instance() {
+    // The importer's logger may call the FMU back, here the very instance that logs. It is
+    // called once the call is complete: it sees the state after the step that logged.
+    let env = trrex_fmi2::importer::LogEnv::new(CallsBack::default());
+    let cb = env.callbacks();
+    // SAFETY: the FMI 2.0 contract (see the module docs).
+    unsafe {
+        let c = fmi2Instantiate(
+            c"back".as_ptr(),
+            Fmi2Type::CO_SIMULATION,
+            guid().as_ptr(),
+            null(),
+            &cb,
+            FMI2_FALSE,
+            FMI2_TRUE,
+        );
+        assert!(!c.is_null());
+        env.receiver()
+            .component
+            .store(c, std::sync::atomic::Ordering::SeqCst);
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, 1.0), Fmi2Status::OK);
+        assert_eq!(fmi2EnterInitializationMode(c), Fmi2Status::OK);
+        assert_eq!(fmi2ExitInitializationMode(c), Fmi2Status::OK);
+        let mut t = 0.0;
+        for _ in 0..3 {
+            assert_eq!(fmi2DoStep(c, t, 0.1, 1), Fmi2Status::OK);
+            t += 0.1;
+        }
+        let y3 = get_real(c, Y).1;
+        fmi2FreeInstance(c);
+        let seen = env.receiver().seen.lock().unwrap();
+        let events: Vec<_> = seen
+            .iter()
+            .filter(|(cat, _, _)| cat == "logEvents")
+            .collect();
+        // "initialized", then "third step" at the end of the third step.
+        assert_eq!(events.len(), 2, "{seen:?}");
+        let (_, t_seen, y_seen) = events[1];
+        assert!(
+            (t_seen - 0.3).abs() < 1e-12,
+            "the logger saw t = {t_seen}, not the step's end"
+        );
+        assert_eq!(*y_seen, y3, "the logger saw y before the step completed");
     }
 }
 
@@ -550,6 +736,7 @@ fn logging_respects_categories() {
 fn a_rejected_initialization_can_be_corrected() {
     let log = Log::default();
     let c = instantiate(&log);
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe {
         let reject = CString::new("reject").unwrap();
         assert_eq!(
@@ -570,6 +757,7 @@ fn a_rejected_initialization_can_be_corrected() {
 fn unsupported_functions_return_error() {
     let log = Log::default();
     let c = initialized(&log, 1.0);
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe {
         let mut dv = 0.0;
         assert_eq!(

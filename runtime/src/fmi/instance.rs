@@ -10,13 +10,13 @@
 //! instance and the [`Fmu`] are gone.
 //!
 //! # Logging
-//! The C-variadic logger is defined in C (csrc/fmi2_callbacks.c, built with `cc`) — the usual
-//! approach of importers written in languages that cannot define variadic functions; the
-//! alternative, `printf-compat`, re-implements printf in Rust and would need nightly's
-//! `c_variadic` to receive the arguments. The shim formats with the C library's `vsnprintf`
-//! and hands the text to [`forward_log`], which files it in the instance's [`LogSink`]
-//! (passed as `componentEnvironment`): warnings and errors are printed to stderr, the last
-//! messages are kept to explain a failing call.
+//! The C-variadic logger comes from `trrex_fmi2::importer` (defined in C there, built with
+//! `cc` — the usual approach of importers written in languages that cannot define variadic
+//! functions; the alternative, `printf-compat`, re-implements printf in Rust and would need
+//! nightly's `c_variadic` to receive the arguments). It formats with the C library's
+//! `vsnprintf` and hands the text to the instance's [`LogSink`] (through its own
+//! `componentEnvironment`): warnings and errors are printed to stderr, the last messages are
+//! kept to explain a failing call.
 //!
 //! # Status handling
 //! `fmi2OK`/`fmi2Warning` are success. `fmi2Discard` from `fmi2DoStep` is an outcome
@@ -25,40 +25,19 @@
 //! `fmi2Fatal` nothing more is called on it (the standard allows no call after Fatal).
 
 use std::collections::VecDeque;
-use std::ffi::{c_char, c_int, c_void, CString};
+use std::ffi::CString;
 use std::path::Path;
 use std::ptr;
-use std::sync::{Arc, Mutex, Once};
+use std::sync::{Arc, Mutex};
 
 use percent_encoding::{utf8_percent_encode, AsciiSet, NON_ALPHANUMERIC};
+use trrex_fmi2::importer::{LogEnv, LogMessage, LogReceiver};
 use trrex_fmi2::types::*;
 
 use crate::error::FmuError;
 use crate::fmi::archive::ExtractedFmu;
 use crate::fmi::binding::{c_str_or_empty, Fmi2Api};
 use crate::fmi::model_description::ModelDescription;
-
-type LogForward = unsafe extern "C" fn(
-    env: *mut c_void,
-    instance: *const c_char,
-    status: c_int,
-    category: *const c_char,
-    message: *const c_char,
-);
-
-unsafe extern "C" {
-    fn trrex_fmi2_set_log_forward(f: LogForward);
-    fn trrex_fmi2_logger(
-        env: fmi2ComponentEnvironment,
-        instance: fmi2String,
-        status: Fmi2Status,
-        category: fmi2String,
-        message: fmi2String,
-        ...
-    );
-    fn trrex_fmi2_calloc(nobj: usize, size: usize) -> *mut c_void;
-    fn trrex_fmi2_free(obj: *mut c_void);
-}
 
 /// How many log messages an instance keeps to explain a failure.
 const KEPT_MESSAGES: usize = 8;
@@ -104,40 +83,10 @@ impl LogSink {
     }
 }
 
-/// Receives a formatted message from the C logger shim.
-unsafe extern "C" fn forward_log(
-    env: *mut c_void,
-    instance: *const c_char,
-    status: c_int,
-    category: *const c_char,
-    message: *const c_char,
-) {
-    // Never unwind into C.
-    let _ = std::panic::catch_unwind(|| {
-        // SAFETY: the shim passes NUL-terminated strings or NULL.
-        let (name, category, message) = unsafe {
-            (
-                c_str_or_empty(instance),
-                c_str_or_empty(category),
-                c_str_or_empty(message),
-            )
-        };
-        if env.is_null() {
-            // An FMU that lost our componentEnvironment: still show what it said.
-            eprintln!("{name} {}: {message}", Fmi2Status(status).name());
-        } else {
-            // SAFETY: env is the `LogSink` boxed by the `Instance` that registered it, alive
-            // until after fmi2FreeInstance.
-            let sink = unsafe { &*(env as *const LogSink) };
-            sink.record(Fmi2Status(status), &category, &message);
-        }
-    });
-}
-
-fn register_log_forward() {
-    static ONCE: Once = Once::new();
-    // SAFETY: stores a function pointer in the shim; done once before any instantiation.
-    ONCE.call_once(|| unsafe { trrex_fmi2_set_log_forward(forward_log) });
+impl LogReceiver for LogSink {
+    fn receive(&self, m: &LogMessage<'_>) {
+        self.record(m.status, m.category, m.text);
+    }
 }
 
 /// An FMU ready to instantiate: its extracted files, checked model description and binary.
@@ -251,9 +200,8 @@ pub struct Instance {
     name: String,
     phase: Phase,
     saved_state: fmi2FMUstate,
-    // Boxed so their addresses stay fixed while the FMU may hold them.
-    log: Box<LogSink>,
-    _callbacks: Box<fmi2CallbackFunctions>,
+    // Boxed so its address stays fixed while the FMU may hold it (componentEnvironment).
+    log: Box<LogEnv<LogSink>>,
     _c_strings: [CString; 3],
 }
 
@@ -265,7 +213,6 @@ impl Instance {
     /// `fmi2Instantiate(name, fmi2CoSimulation, guid, resources URI, callbacks, visible = 0,
     /// loggingOn)`. With `verbose`, `fmi2OK` log messages are printed too.
     pub fn instantiate(fmu: &Fmu, name: &str, verbose: bool) -> Result<Self, FmuError> {
-        register_log_forward();
         let md = fmu.model_description();
         let c = |s: &str, what: &str| {
             CString::new(s).map_err(|_| FmuError::Usage(format!("{what} contains a NUL byte")))
@@ -275,23 +222,18 @@ impl Instance {
             c(&md.guid, "GUID")?,
             c(&fmu.resource_location(), "resource location")?,
         ];
-        let log = Box::new(LogSink::new(name, verbose));
-        let callbacks = Box::new(fmi2CallbackFunctions {
-            logger: Some(trrex_fmi2_logger),
-            allocate_memory: Some(trrex_fmi2_calloc),
-            free_memory: Some(trrex_fmi2_free),
-            step_finished: None,
-            component_environment: &*log as *const LogSink as *mut c_void,
-        });
+        let log = LogEnv::new(LogSink::new(name, verbose));
+        // Copied by the FMU (the standard lets it keep no pointer to the struct).
+        let callbacks = log.callbacks();
         // SAFETY: all pointers are valid NUL-terminated strings / a live callbacks struct;
-        // the callbacks, strings and log sink live as long as the instance.
+        // the strings and the log environment live as long as the instance.
         let component = unsafe {
             (fmu.api().instantiate)(
                 strings[0].as_ptr(),
                 Fmi2Type::CO_SIMULATION,
                 strings[1].as_ptr(),
                 strings[2].as_ptr(),
-                &*callbacks,
+                &callbacks,
                 FMI2_FALSE,
                 if verbose { FMI2_TRUE } else { FMI2_FALSE },
             )
@@ -299,7 +241,7 @@ impl Instance {
         if component.is_null() {
             return Err(FmuError::Instantiate {
                 instance: name.to_string(),
-                log: log.take_recent(),
+                log: log.receiver().take_recent(),
             });
         }
         if verbose {
@@ -317,7 +259,6 @@ impl Instance {
             phase: Phase::Instantiated,
             saved_state: ptr::null_mut(),
             log,
-            _callbacks: callbacks,
             _c_strings: strings,
         })
     }
@@ -356,8 +297,17 @@ impl Instance {
         }
     }
 
+    /// With `verbose`, one stderr line per FMI call: the FMU logs events and problems only,
+    /// the call trace is the importer's job (as FMPy's `fmi_call_logger`).
+    fn trace(&self, function: &str, status: Fmi2Status) {
+        if self.log.receiver().verbose {
+            eprintln!("{} {function} -> {}", self.name, status.name());
+        }
+    }
+
     /// Turns a status into a result, recording failures in the phase.
     fn check(&mut self, function: &'static str, status: Fmi2Status) -> Result<(), FmuError> {
+        self.trace(function, status);
         match status {
             Fmi2Status::OK | Fmi2Status::WARNING => Ok(()),
             other => {
@@ -370,7 +320,7 @@ impl Instance {
                     function,
                     instance: self.name.clone(),
                     status: other,
-                    log: self.log.take_recent(),
+                    log: self.log.receiver().take_recent(),
                 })
             }
         }
@@ -559,9 +509,11 @@ impl Instance {
             (self.api().do_step)(self.component, t, h, no_set_state_prior as fmi2Boolean)
         };
         if s == Fmi2Status::DISCARD {
+            self.trace("fmi2DoStep", s);
             return Ok(self.discard_details());
         }
         if s == Fmi2Status::PENDING {
+            self.trace("fmi2DoStep", s);
             self.phase = Phase::Failed;
             return Err(FmuError::Call {
                 function: "fmi2DoStep",
@@ -599,7 +551,7 @@ impl Instance {
 
     /// The messages the FMU logged since they were last taken.
     pub fn take_log(&self) -> String {
-        self.log.take_recent()
+        self.log.receiver().take_recent()
     }
 
     /// Saves the FMU state into this instance's slot (`fmi2GetFMUstate`, reusing the slot).

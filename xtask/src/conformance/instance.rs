@@ -2,18 +2,17 @@
 //! logger that records what the FMU says, `calloc`/`free` memory callbacks, and typed getters
 //! and setters by name or value reference.
 //!
-//! ## The logger and C varargs
-//! `fmi2CallbackLogger` is variadic; stable Rust cannot define a variadic function. On the
-//! System V x86-64 and AAPCS64 Linux ABIs the first variadic pointer argument travels in the
-//! register that a sixth non-variadic pointer parameter would use, so a six-parameter function
-//! sees `message` and, when `message` is exactly `"%s"` (the safe form an FMU should use), the
-//! text it formats. Any other format is recorded as it stands: it must not contain an
-//! unescaped `%` (checked in `logging.escaped`).
+//! ## The logger
+//! The importer's C-variadic logger of `trrex_fmi2::importer` (the one `trrex` uses): it
+//! formats with `vsnprintf`, as C importers and FMPy do, and hands the text and the format to
+//! the instance's [`LogSink`]. The formats are kept for `logging.escaped`: an FMU must pass
+//! `"%s"` or escape every `%` of its text.
 
-use std::ffi::{c_char, c_void, CStr, CString};
+use std::ffi::{c_void, CStr, CString};
 use std::sync::Mutex;
 
 use anyhow::{bail, ensure, Context};
+use trrex_fmi2::importer::{LogEnv, LogMessage, LogReceiver};
 use trrex_fmi2::types::{self as t, fmi2Component, Fmi2Status, Fmi2Type};
 
 use super::api::Api;
@@ -31,97 +30,49 @@ pub struct LogRecord {
     pub text: String,
 }
 
-/// Where the logger writes: the instance's own sink (through componentEnvironment), or the
-/// global one when the environment is NULL.
+/// What the logger records for one instance (the receiver of its [`Sink`]).
 #[derive(Default)]
 pub struct LogSink(pub Mutex<Vec<LogRecord>>);
 
-/// Messages logged with a NULL componentEnvironment.
-pub static NULL_ENV_SINK: LogSink = LogSink(Mutex::new(Vec::new()));
+/// The `componentEnvironment` of an instance: the C logger's header, then the [`LogSink`].
+pub type Sink = LogEnv<LogSink>;
+
 /// Formats seen by any logger in this process (for the `%`-escaping check).
 pub static ALL_FORMATS: Mutex<Vec<String>> = Mutex::new(Vec::new());
 
-unsafe fn c_text(p: *const c_char) -> String {
-    if p.is_null() {
-        String::new()
-    } else {
-        // SAFETY: the FMU passes NUL-terminated strings (checked by not crashing).
-        unsafe { CStr::from_ptr(p) }.to_string_lossy().into_owned()
+impl LogReceiver for LogSink {
+    fn receive(&self, m: &LogMessage<'_>) {
+        if let Ok(mut v) = self.0.lock() {
+            v.push(LogRecord {
+                status: m.status,
+                category: m.category.to_owned(),
+                text: m.text.to_owned(),
+            });
+        }
+        if let Ok(mut v) = ALL_FORMATS.lock() {
+            v.push(m.format.to_owned());
+        }
     }
 }
 
-unsafe extern "C" fn record_log(
-    env: *mut c_void,
-    _instance: *const c_char,
-    status: Fmi2Status,
-    category: *const c_char,
-    message: *const c_char,
-    first_arg: *const c_char,
-) {
-    // SAFETY: pointers come from the FMU as the standard defines them; see module docs.
-    let format = unsafe { c_text(message) };
-    let text = if format == "%s" {
-        unsafe { c_text(first_arg) }
-    } else {
-        format.replace("%%", "%")
-    };
-    let rec = LogRecord {
-        status,
-        category: unsafe { c_text(category) },
-        text,
-    };
-    let sink = if env.is_null() {
-        &NULL_ENV_SINK
-    } else {
-        // SAFETY: our environments are always `&LogSink` kept alive by the `Instance`.
-        unsafe { &*(env as *const LogSink) }
-    };
-    if let Ok(mut v) = sink.0.lock() {
-        v.push(rec);
-    }
-    if let Ok(mut v) = ALL_FORMATS.lock() {
-        v.push(format);
-    }
+/// A fresh, empty sink.
+pub fn sink() -> Box<Sink> {
+    LogEnv::new(LogSink::default())
 }
 
-/// Our logger, typed as the standard's variadic callback (see module docs).
-pub fn logger() -> t::fmi2CallbackLogger {
-    type Six = unsafe extern "C" fn(
-        *mut c_void,
-        *const c_char,
-        Fmi2Status,
-        *const c_char,
-        *const c_char,
-        *const c_char,
-    );
-    let f: Six = record_log;
-    // SAFETY: same calling convention for the fixed arguments on the supported targets.
-    unsafe { std::mem::transmute::<Six, t::fmi2CallbackLogger>(f) }
+/// The records of a sink so far.
+pub fn records(sink: &Sink) -> Vec<LogRecord> {
+    sink.receiver()
+        .0
+        .lock()
+        .map(|v| v.clone())
+        .unwrap_or_default()
 }
 
-unsafe extern "C" fn c_calloc(n: usize, size: usize) -> *mut c_void {
-    // SAFETY: plain libc calloc/free, what C importers pass.
-    unsafe { libc_calloc(n, size) }
-}
-unsafe extern "C" fn c_free(p: *mut c_void) {
-    unsafe { libc_free(p) }
-}
-extern "C" {
-    #[link_name = "calloc"]
-    fn libc_calloc(n: usize, size: usize) -> *mut c_void;
-    #[link_name = "free"]
-    fn libc_free(p: *mut c_void);
-}
-
-/// Callbacks as FMPy passes them (logger, calloc, free, no stepFinished), with `env`.
+/// Callbacks as FMPy passes them (logger, calloc, free, no stepFinished), with `env`: NULL or
+/// a live [`Sink`].
 pub fn callbacks(env: *mut c_void) -> t::fmi2CallbackFunctions {
-    t::fmi2CallbackFunctions {
-        logger: Some(logger()),
-        allocate_memory: Some(c_calloc),
-        free_memory: Some(c_free),
-        step_finished: None,
-        component_environment: env,
-    }
+    trrex_fmi2::importer::callbacks(env)
 }
 
 /// A live instance; freed on drop.
@@ -133,7 +84,7 @@ pub struct Instance<'a> {
     /// The component pointer (never NULL).
     pub c: fmi2Component,
     /// Messages logged by this instance.
-    pub sink: Box<LogSink>,
+    pub sink: Box<Sink>,
 }
 
 // SAFETY: an FMI instance may be used from any one thread at a time (the standard requires
@@ -148,8 +99,8 @@ impl<'a> Instance<'a> {
 
     /// Same, through another opened copy of the binary.
     pub fn with_api(api: &'a Api, fmu: &'a Fmu, name: &str) -> anyhow::Result<Self> {
-        let sink = Box::<LogSink>::default();
-        let cb = callbacks(&*sink as *const LogSink as *mut c_void);
+        let sink = sink();
+        let cb = sink.callbacks();
         let name = CString::new(name)?;
         let guid = CString::new(fmu.model.guid.as_str())?;
         let res = CString::new(fmu.resource_uri.as_str())?;
@@ -329,8 +280,8 @@ impl Drop for Instance<'_> {
 }
 
 /// The log of a sink as one line.
-pub fn messages(sink: &LogSink) -> String {
-    let v = sink.0.lock().map(|v| v.clone()).unwrap_or_default();
+pub fn messages(sink: &Sink) -> String {
+    let v = records(sink);
     if v.is_empty() {
         return "nothing logged".into();
     }
@@ -341,11 +292,10 @@ pub fn messages(sink: &LogSink) -> String {
 }
 
 /// Whether the sink holds at least one message of status Error or worse.
-pub fn logged_error(sink: &LogSink) -> bool {
-    sink.0
-        .lock()
-        .map(|v| v.iter().any(|r| r.status.0 >= Fmi2Status::ERROR.0))
-        .unwrap_or(false)
+pub fn logged_error(sink: &Sink) -> bool {
+    records(sink)
+        .iter()
+        .any(|r| r.status.0 >= Fmi2Status::ERROR.0)
 }
 
 /// The stepping scenario every run-based check shares: defaults, then from `t_on` on every

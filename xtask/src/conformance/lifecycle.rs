@@ -2,13 +2,15 @@
 //! return NULL after logging why, the resource-location forms, and the callbacks struct
 //! (componentEnvironment NULL, NULL memory functions, copied not kept).
 
-use std::ffi::{c_void, CStr, CString};
+use std::ffi::{CStr, CString};
 use std::ptr::{null, null_mut};
 
 use anyhow::{bail, ensure};
 use trrex_fmi2::types::{self as t, fmi2Component, Fmi2Type, FMI2_TYPES_PLATFORM, FMI2_VERSION};
 
-use super::instance::{callbacks, logged_error, messages, LogSink, Scenario, ALL_FORMATS};
+use super::instance::{
+    callbacks, logged_error, messages, records, sink, LogRecord, Scenario, ALL_FORMATS,
+};
 use super::{file_uri, Fmu, Report};
 
 /// Arguments of one raw `fmi2Instantiate` call.
@@ -139,8 +141,8 @@ fn null_cases(report: &mut Report, fmu: &Fmu) {
     }
     for (label, call) in &cases {
         report.check(&format!("instantiate.null.{label}"), || {
-            let sink = Box::<LogSink>::default();
-            let cb = callbacks(&*sink as *const LogSink as *mut c_void);
+            let sink = sink();
+            let cb = sink.callbacks();
             let c = instantiate(fmu, call, Some(&cb));
             if !c.is_null() {
                 free(fmu, c);
@@ -199,8 +201,8 @@ fn resource_forms(report: &mut Report, fmu: &Fmu) {
             if label.starts_with("percent") {
                 copied.as_ref().map_err(|e| anyhow::anyhow!("copy: {e}"))?;
             }
-            let sink = Box::<LogSink>::default();
-            let cb = callbacks(&*sink as *const LogSink as *mut c_void);
+            let sink = sink();
+            let cb = sink.callbacks();
             let call = Call {
                 name: Some("res"),
                 ty: Fmi2Type::CO_SIMULATION,
@@ -297,13 +299,12 @@ fn callback_forms(report: &mut Report, fmu: &Fmu) {
         r.map(|_| String::new())
     });
     report.check("callbacks.copied", || {
-        let sink = Box::<LogSink>::default();
-        let stale = Box::<LogSink>::default();
-        let mut cb = Box::new(callbacks(&*sink as *const LogSink as *mut c_void));
+        let (sink, stale) = (sink(), sink());
+        let mut cb = Box::new(sink.callbacks());
         let c = instantiate(fmu, &call, Some(&cb));
         ensure!(!c.is_null(), "instantiate failed: {}", messages(&sink));
         // Overwrite the caller's struct: a copy is unaffected.
-        cb.component_environment = &*stale as *const LogSink as *mut c_void;
+        cb.component_environment = stale.env();
         let s = unsafe { (fmu.api.exit_initialization_mode)(c) };
         free(fmu, c);
         drop(cb);
@@ -317,21 +318,22 @@ fn callback_forms(report: &mut Report, fmu: &Fmu) {
             "the error was not logged through the original callbacks"
         );
         ensure!(
-            stale.0.lock().map(|v| v.is_empty()).unwrap_or(false),
+            records(&stale).is_empty(),
             "the FMU read the caller's callbacks struct after fmi2Instantiate"
         );
         Ok(String::new())
     });
     report.check("logging.categories", || categories(fmu));
+    report.check("logging.no_call_trace", || no_call_trace(fmu));
     report.check("logging.quiet_when_off", || {
-        let sink = Box::<LogSink>::default();
-        let cb = callbacks(&*sink as *const LogSink as *mut c_void);
+        let sink = sink();
+        let cb = sink.callbacks();
         let c = instantiate(fmu, &call, Some(&cb));
         ensure!(!c.is_null(), "instantiate failed");
         let r = exercise(fmu, c);
         free(fmu, c);
         r?;
-        let v = sink.0.lock().map(|v| v.clone()).unwrap_or_default();
+        let v = records(&sink);
         let chatty: Vec<_> = v.iter().filter(|r| r.status == t::Fmi2Status::OK).collect();
         ensure!(
             chatty.is_empty(),
@@ -344,7 +346,8 @@ fn callback_forms(report: &mut Report, fmu: &Fmu) {
 }
 
 /// Requirement 7: debug logging per declared category; unknown categories refused; every
-/// message carries a declared category; switching logging off silences fmi2OK messages.
+/// message carries a declared category, problems the one the standard names for their status
+/// when it is declared; switching logging off silences fmi2OK messages.
 fn categories(fmu: &Fmu) -> anyhow::Result<String> {
     let declared = &fmu.model.log_categories;
     ensure!(!declared.is_empty(), "no LogCategories declared");
@@ -369,7 +372,7 @@ fn categories(fmu: &Fmu) -> anyhow::Result<String> {
     let _ = unsafe { (fmu.api.exit_initialization_mode)(inst.c) }; // an error to log
     inst.initialize(None, &[])?;
     Scenario::DEFAULT.run(&inst, 0, 3)?;
-    let logged = inst.sink.0.lock().map(|v| v.clone()).unwrap_or_default();
+    let logged = records(&inst.sink);
     let stray: Vec<_> = logged
         .iter()
         .filter(|r| !declared.contains(&r.category))
@@ -379,18 +382,29 @@ fn categories(fmu: &Fmu) -> anyhow::Result<String> {
         "messages with undeclared categories: {:?}",
         stray.iter().map(|r| &r.category).collect::<Vec<_>>()
     );
+    let misfiled: Vec<_> = logged
+        .iter()
+        .filter(|r| {
+            let want = status_category(r.status);
+            want.is_some_and(|w| declared.iter().any(|d| d == w) && r.category != w)
+        })
+        .collect();
+    ensure!(
+        misfiled.is_empty(),
+        "problems not under the declared logStatus… category of their status: {}",
+        describe(&misfiled)
+    );
+    ensure!(
+        logged.iter().any(|r| r.status == t::Fmi2Status::ERROR),
+        "the refused fmi2ExitInitializationMode logged no error"
+    );
     inst.ok("fmi2SetDebugLogging(off)", unsafe {
         dbg(inst.c, 0, 0, null())
     })?;
-    // What the switching call itself traced is fair; from the next call on, silence.
-    let before = inst.sink.0.lock().map(|v| v.len()).unwrap_or(0);
+    // What the switching call itself logged is fair; from the next call on, silence.
+    let before = records(&inst.sink).len();
     Scenario::DEFAULT.run(&inst, 3, 3)?;
-    let after: Vec<_> = inst
-        .sink
-        .0
-        .lock()
-        .map(|v| v[before..].to_vec())
-        .unwrap_or_default();
+    let after = records(&inst.sink)[before..].to_vec();
     let chatty: Vec<_> = after
         .iter()
         .filter(|r| r.status == t::Fmi2Status::OK)
@@ -405,6 +419,67 @@ fn categories(fmu: &Fmu) -> anyhow::Result<String> {
     Ok(format!(
         "{} categories, {before} messages while on",
         declared.len()
+    ))
+}
+
+/// The category FMI 2.0 §2.2.4 recommends for messages of a problem status.
+fn status_category(status: t::Fmi2Status) -> Option<&'static str> {
+    match status {
+        t::Fmi2Status::WARNING => Some("logStatusWarning"),
+        t::Fmi2Status::DISCARD => Some("logStatusDiscard"),
+        t::Fmi2Status::ERROR => Some("logStatusError"),
+        t::Fmi2Status::FATAL => Some("logStatusFatal"),
+        t::Fmi2Status::PENDING => Some("logStatusPending"),
+        _ => None,
+    }
+}
+
+fn describe(records: &[&LogRecord]) -> String {
+    records
+        .iter()
+        .take(3)
+        .map(|r| format!("[{} {}] {}", r.status.name(), r.category, r.text))
+        .collect::<Vec<_>>()
+        .join(" | ")
+}
+
+/// Steps of the all-categories run of [`no_call_trace`].
+const TRACE_STEPS: usize = 200;
+
+/// Events and problems, not a trace of the calls: with every category on (`nCategories = 0`,
+/// as FMPy's `--fmi-logging` does) and the default scenario, legal calls log next to nothing.
+/// A call trace (`fmi2DoStep called` for each of several calls per step) floods an importer
+/// that turns logging on and slows every call.
+fn no_call_trace(fmu: &Fmu) -> anyhow::Result<String> {
+    let inst = super::instance::Instance::new(fmu, "trace")?;
+    // SAFETY: valid component; no category array.
+    inst.ok("fmi2SetDebugLogging(all)", unsafe {
+        (fmu.api.set_debug_logging)(inst.c, 1, 0, null())
+    })?;
+    inst.initialize(None, &[])?;
+    let before = records(&inst.sink).len();
+    Scenario::DEFAULT.run(&inst, 0, TRACE_STEPS)?;
+    let during = records(&inst.sink)[before..].to_vec();
+    let calls = during.iter().filter(|r| r.text.contains("fmi2")).count();
+    let ok: Vec<&LogRecord> = during
+        .iter()
+        .filter(|r| r.status == t::Fmi2Status::OK)
+        .collect();
+    ensure!(
+        calls == 0,
+        "{calls} messages name an FMI function during {TRACE_STEPS} legal steps (a call trace?): {}",
+        describe(&ok)
+    );
+    // Leg actuations of the cylinder are a few per second: far fewer than one per step.
+    ensure!(
+        ok.len() * 4 <= TRACE_STEPS,
+        "{} fmi2OK messages in {TRACE_STEPS} steps (a call trace?): {}",
+        ok.len(),
+        describe(&ok)
+    );
+    Ok(format!(
+        "{} messages in {TRACE_STEPS} steps with every category on",
+        during.len()
     ))
 }
 

@@ -132,6 +132,32 @@ fn safe_entry_name(n: &str) -> bool {
 /// Dynamic symbols the ELF linker itself may export from any shared object.
 const LINKER_SYMBOLS: [&str; 2] = ["_init", "_fini"];
 
+/// Name fragments of code that must never ship in an FMU binary: the importer-side C logger
+/// shim of `trrex-fmi2` (feature `importer`) and its test logger (feature `capture`), which an
+/// FMU crate enables only for its tests. Rust symbols carry their module path length-prefixed
+/// (legacy and v0 mangling alike: `10trrex_fmi27capture`).
+const TEST_ONLY_SYMBOLS: [&str; 3] = [
+    "trrex_fmi2_",
+    "10trrex_fmi27capture",
+    "10trrex_fmi28importer",
+];
+
+/// Symbols (static and dynamic tables) whose names contain a [`TEST_ONLY_SYMBOLS`] fragment,
+/// and whether the binary has a static symbol table at all.
+fn test_only_symbols(so: &Path) -> anyhow::Result<(Vec<String>, bool)> {
+    let data = std::fs::read(so)?;
+    let file = object::File::parse(&*data).context("not an object file")?;
+    let mut found: Vec<String> = file
+        .symbols()
+        .chain(file.dynamic_symbols())
+        .filter_map(|s| s.name().ok().map(str::to_string))
+        .filter(|n| TEST_ONLY_SYMBOLS.iter().any(|f| n.contains(f)))
+        .collect();
+    found.sort();
+    found.dedup();
+    Ok((found, file.symbols().next().is_some()))
+}
+
 /// A glibc symbol version, (major, minor).
 type GlibcVersion = (u32, u32);
 
@@ -188,6 +214,20 @@ pub fn symbol_checks(report: &mut Report, fmu: &Fmu) {
             "exports beyond the 34 FMI functions (may clash in the importer's process): {extra:?}"
         );
         Ok("exactly the 34 fmi2 functions".into())
+    });
+    report.check("binary.no_test_code", || {
+        let (found, has_symtab) = test_only_symbols(&fmu.so)?;
+        ensure!(
+            found.is_empty(),
+            "the binary holds importer/test code of trrex-fmi2 (a `capture` or `importer` \
+             feature in the FMU crate's [dependencies]?): {:?}",
+            &found[..found.len().min(5)]
+        );
+        Ok(if has_symtab {
+            "no capture/importer symbols in .symtab or .dynsym".into()
+        } else {
+            "stripped; no capture/importer symbols in .dynsym".into()
+        })
     });
     report.check("binary.glibc_in_readme", || {
         let (_, glibc) = syms.as_ref().map_err(|e| anyhow::anyhow!("{e:#}"))?;

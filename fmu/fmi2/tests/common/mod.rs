@@ -90,6 +90,8 @@ pub struct Lag {
     label: String,
     steps: i32,
     terminate_after: f64,
+    /// Model events not yet taken (one: "third step").
+    events: Vec<String>,
 }
 
 impl FmuModel for Lag {
@@ -124,6 +126,7 @@ impl FmuModel for Lag {
             label: "none".into(),
             steps: 0,
             terminate_after: 1e9,
+            events: Vec::new(),
         })
     }
 
@@ -209,12 +212,19 @@ impl FmuModel for Lag {
         let target = self.k * self.u;
         self.y = target + (self.y - target) * (-h / self.tau).exp();
         self.steps += 1;
+        if self.steps == 3 {
+            self.events.push(format!("third step, y = {}", self.y));
+        }
         if t + h >= self.terminate_after {
             return StepOutcome::Terminate {
                 message: "done".into(),
             };
         }
         StepOutcome::Complete
+    }
+
+    fn take_events(&mut self) -> Vec<String> {
+        std::mem::take(&mut self.events)
     }
 
     fn serialize(&self) -> Result<Vec<u8>, String> {
@@ -247,6 +257,7 @@ impl FmuModel for Lag {
             discard: b[48] != 0,
             panic: b[49] != 0,
             label: String::from_utf8(b[50..].to_vec()).map_err(|e| e.to_string())?,
+            events: Vec::new(),
         })
     }
 }
