@@ -23,6 +23,7 @@ pub mod controller;
 pub mod cylinder;
 pub mod integrate;
 pub mod joint;
+pub mod lunar;
 pub mod multibody;
 pub mod params;
 pub mod terrain;
