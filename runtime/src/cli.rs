@@ -465,7 +465,7 @@ fn variable_table(vars: &[Variable]) -> String {
                 v.name.clone(),
                 camel(&format!("{:?}", v.causality)),
                 camel(&format!("{:?}", v.variability)),
-                v.ty.name().to_string(),
+                v.type_name().to_string(),
                 unit,
                 v.start.as_ref().map_or(String::new(), |x| x.to_string()),
                 v.description.clone().unwrap_or_default(),

@@ -8,7 +8,7 @@ use std::io::Read;
 
 use support::*;
 use trrex::fmi::instance::{Fmu, Instance};
-use trrex::fmi::model_description::{Causality, ScalarType};
+use trrex::fmi::model_description::{Causality, VarType};
 use trrex::master::{Experiment, Master, MasterOptions};
 use trrex::results::Recording;
 
@@ -66,9 +66,9 @@ fn interface_matches_the_spec() {
     }
     for i in 1..=4 {
         let v = md.variable(&format!("leg[{i}].cmd")).unwrap();
-        assert_eq!((v.causality, v.ty), (Causality::Input, ScalarType::Real));
+        assert_eq!((v.causality, v.ty), (Causality::Input, VarType::Real));
     }
-    assert_eq!(md.variable("actuate").unwrap().ty, ScalarType::Boolean);
+    assert_eq!(md.variable("actuate").unwrap().ty, VarType::Boolean);
     assert_eq!(md.variable("theta").unwrap().unit.as_deref(), Some("rad"));
     assert_eq!(md.variable("F_N").unwrap().unit.as_deref(), Some("N"));
 }

@@ -8,7 +8,7 @@ use support::*;
 use trrex::error::FmuError;
 use trrex::fmi::archive::{ExtractedFmu, Limits};
 use trrex::fmi::instance::{Fmu, Instance};
-use trrex::fmi::model_description::{Causality, ModelDescription, ScalarType, Value, Variability};
+use trrex::fmi::model_description::{Causality, ModelDescription, Value, VarType, Variability};
 
 fn open_err(path: &Path) -> String {
     match Fmu::open(path) {
@@ -47,7 +47,7 @@ fn good_fmu_opens_and_its_description_is_typed() {
         (Some(Value::Real(1.0)), Some(-100.0), Some(100.0))
     );
     let label = md.variable("label").unwrap();
-    assert_eq!(label.ty, ScalarType::String);
+    assert_eq!(label.ty, VarType::String);
     assert_eq!(label.start, Some(Value::String("none".into())));
     // Unit inherited from the declared type.
     let angle = md.variable("angle").unwrap();

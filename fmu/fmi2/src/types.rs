@@ -48,6 +48,34 @@ pub type fmi2String = *const fmi2Char;
 /// `fmi2Byte`: element of a serialized FMU state.
 pub type fmi2Byte = c_char;
 
+/// The data type of a variable as the C API reads and writes it: which of `fmi2Get/SetReal`,
+/// `…Integer`, `…Boolean`, `…String` serves it (the child element of `<ScalarVariable>`; an
+/// `<Enumeration>` is accessed as an Integer). Shared by exporter and importer, as the types
+/// above are.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum VarType {
+    /// `<Real>`, `fmi2Real` (f64).
+    Real,
+    /// `<Integer>` or `<Enumeration>`, `fmi2Integer` (i32).
+    Integer,
+    /// `<Boolean>`, `fmi2Boolean`.
+    Boolean,
+    /// `<String>`, `fmi2String`.
+    String,
+}
+
+impl VarType {
+    /// The name used in modelDescription.xml and in messages (`"Real"`, …).
+    pub fn name(self) -> &'static str {
+        match self {
+            VarType::Real => "Real",
+            VarType::Integer => "Integer",
+            VarType::Boolean => "Boolean",
+            VarType::String => "String",
+        }
+    }
+}
+
 /// `fmi2True`.
 pub const FMI2_TRUE: fmi2Boolean = 1;
 /// `fmi2False`.

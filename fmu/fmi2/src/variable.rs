@@ -7,18 +7,7 @@
 
 use crate::types::fmi2ValueReference;
 
-/// Base type of a variable (the child element of `<ScalarVariable>`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum VarType {
-    /// `<Real>`, `fmi2Real` (f64).
-    Real,
-    /// `<Integer>`, `fmi2Integer` (i32).
-    Integer,
-    /// `<Boolean>`, `fmi2Boolean`.
-    Boolean,
-    /// `<String>`, `fmi2String`.
-    String,
-}
+pub use crate::types::VarType;
 
 /// `causality` attribute.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -195,12 +195,7 @@ fn model_variables(x: &mut String, vars: &[Variable]) {
 }
 
 fn type_element(x: &mut String, v: &Variable) {
-    let tag = match v.ty {
-        VarType::Real => "Real",
-        VarType::Integer => "Integer",
-        VarType::Boolean => "Boolean",
-        VarType::String => "String",
-    };
+    let tag = v.ty.name();
     let _ = write!(x, "<{tag}");
     if let Some(u) = v.unit {
         let _ = write!(x, " unit=\"{}\"", esc(u));

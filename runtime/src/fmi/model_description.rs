@@ -69,33 +69,10 @@ pub enum Initial {
     Calculated,
 }
 
-/// Base type of a scalar variable.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum ScalarType {
-    /// `<Real>`
-    Real,
-    /// `<Integer>`
-    Integer,
-    /// `<Boolean>`
-    Boolean,
-    /// `<String>`
-    String,
-    /// `<Enumeration>` (accessed through the Integer functions)
-    Enumeration,
-}
-
-impl ScalarType {
-    /// The XML element name.
-    pub fn name(self) -> &'static str {
-        match self {
-            ScalarType::Real => "Real",
-            ScalarType::Integer => "Integer",
-            ScalarType::Boolean => "Boolean",
-            ScalarType::String => "String",
-            ScalarType::Enumeration => "Enumeration",
-        }
-    }
-}
+/// Base type of a variable as the FMI functions access it: the workspace's one type enum
+/// (`trrex_fmi2::types`, shared with the exporter like the C types). An `<Enumeration>` is an
+/// Integer ([`Variable::enumeration`] tells them apart).
+pub use trrex_fmi2::types::VarType;
 
 /// A typed value (start values, parameter values given by the user).
 #[derive(Clone, Debug, PartialEq)]
@@ -112,23 +89,23 @@ pub enum Value {
 
 impl Value {
     /// Parses `text` as a value of type `ty` (Booleans: `true/false/1/0`).
-    pub fn parse(ty: ScalarType, text: &str) -> Result<Value, String> {
+    pub fn parse(ty: VarType, text: &str) -> Result<Value, String> {
         let t = text.trim();
         match ty {
-            ScalarType::Real => t
+            VarType::Real => t
                 .parse::<f64>()
                 .map(Value::Real)
                 .map_err(|_| format!("'{text}' is not a Real number")),
-            ScalarType::Integer | ScalarType::Enumeration => t
+            VarType::Integer => t
                 .parse::<i32>()
                 .map(Value::Integer)
                 .map_err(|_| format!("'{text}' is not a 32-bit Integer")),
-            ScalarType::Boolean => match t {
+            VarType::Boolean => match t {
                 "true" | "1" => Ok(Value::Boolean(true)),
                 "false" | "0" => Ok(Value::Boolean(false)),
                 _ => Err(format!("'{text}' is not a Boolean (true/false/1/0)")),
             },
-            ScalarType::String => Ok(Value::String(text.to_string())),
+            VarType::String => Ok(Value::String(text.to_string())),
         }
     }
 }
@@ -160,7 +137,9 @@ pub struct Variable {
     /// `initial`, if given.
     pub initial: Option<Initial>,
     /// Base type.
-    pub ty: ScalarType,
+    pub ty: VarType,
+    /// Declared as `<Enumeration>` (an Integer to the FMI functions).
+    pub enumeration: bool,
     /// Declared type name (`TypeDefinitions/SimpleType`), if any.
     pub declared_type: Option<String>,
     /// Start value, if any.
@@ -176,6 +155,15 @@ pub struct Variable {
 }
 
 impl Variable {
+    /// The type element's name: `Real`, `Integer`, `Boolean`, `String` or `Enumeration`.
+    pub fn type_name(&self) -> &'static str {
+        if self.enumeration {
+            "Enumeration"
+        } else {
+            self.ty.name()
+        }
+    }
+
     /// Whether the master may write it after initialization (input or tunable parameter).
     pub fn settable_in_step_mode(&self) -> bool {
         self.causality == Causality::Input
@@ -294,7 +282,9 @@ pub struct SimpleType {
     /// Name.
     pub name: String,
     /// Base type.
-    pub ty: ScalarType,
+    pub ty: VarType,
+    /// An `<Enumeration>` type.
+    pub enumeration: bool,
     /// Unit, Real only.
     pub unit: Option<String>,
     /// Display unit, Real only.
@@ -476,7 +466,7 @@ fn convert(raw: raw::Fmd) -> Result<ModelDescription, FmuError> {
 }
 
 fn convert_simple_type(st: raw::SimpleType) -> Result<SimpleType, FmuError> {
-    let (ty, attrs) = single_type(
+    let ((ty, enumeration), attrs) = single_type(
         &st.name,
         st.real,
         st.integer,
@@ -488,6 +478,7 @@ fn convert_simple_type(st: raw::SimpleType) -> Result<SimpleType, FmuError> {
     Ok(SimpleType {
         name: st.name,
         ty,
+        enumeration,
         unit: attrs.unit,
         display_unit: attrs.display_unit,
         min: parse_opt_f64(&what, "min", attrs.min.as_deref())?,
@@ -497,7 +488,7 @@ fn convert_simple_type(st: raw::SimpleType) -> Result<SimpleType, FmuError> {
 
 fn convert_variable(sv: raw::ScalarVariable, types: &[SimpleType]) -> Result<Variable, FmuError> {
     let what = format!("variable '{}'", sv.name);
-    let (ty, attrs) = single_type(
+    let ((ty, enumeration), attrs) = single_type(
         &what,
         sv.real,
         sv.integer,
@@ -524,6 +515,7 @@ fn convert_variable(sv: raw::ScalarVariable, types: &[SimpleType]) -> Result<Var
         variability: sv.variability,
         initial: sv.initial,
         ty,
+        enumeration,
         start,
         unit: attrs.unit.or_else(|| declared.and_then(|d| d.unit.clone())),
         display_unit: attrs
@@ -536,7 +528,7 @@ fn convert_variable(sv: raw::ScalarVariable, types: &[SimpleType]) -> Result<Var
     })
 }
 
-/// Exactly one of the five type elements must be present.
+/// Exactly one of the five type elements must be present: its (type, is Enumeration).
 fn single_type(
     what: &str,
     real: Option<raw::TypeAttrs>,
@@ -544,13 +536,13 @@ fn single_type(
     boolean: Option<raw::TypeAttrs>,
     string: Option<raw::TypeAttrs>,
     enumeration: Option<raw::TypeAttrs>,
-) -> Result<(ScalarType, raw::TypeAttrs), FmuError> {
-    let mut found: Vec<(ScalarType, raw::TypeAttrs)> = [
-        (ScalarType::Real, real),
-        (ScalarType::Integer, integer),
-        (ScalarType::Boolean, boolean),
-        (ScalarType::String, string),
-        (ScalarType::Enumeration, enumeration),
+) -> Result<((VarType, bool), raw::TypeAttrs), FmuError> {
+    let mut found: Vec<((VarType, bool), raw::TypeAttrs)> = [
+        ((VarType::Real, false), real),
+        ((VarType::Integer, false), integer),
+        ((VarType::Boolean, false), boolean),
+        ((VarType::String, false), string),
+        ((VarType::Integer, true), enumeration),
     ]
     .into_iter()
     .filter_map(|(t, a)| a.map(|a| (t, a)))
@@ -819,8 +811,8 @@ mod tests {
         );
         let mode = md.variable("mode").unwrap();
         assert_eq!(
-            (mode.ty, mode.start.clone()),
-            (ScalarType::Enumeration, Some(Value::Integer(2)))
+            (mode.ty, mode.type_name(), mode.start.clone()),
+            (VarType::Integer, "Enumeration", Some(Value::Integer(2)))
         );
         assert_eq!(md.variable("on").unwrap().start, Some(Value::Boolean(true)));
         assert_eq!(

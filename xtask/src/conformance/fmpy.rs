@@ -123,7 +123,7 @@ fn case1(fmu: &Fmu, python: &Path) -> anyhow::Result<String> {
     let pairs: Vec<String> = CASE1
         .iter()
         .map(|(n, v)| match fmu.model.var(n).map(|v| v.ty) {
-            Ok(super::model::BaseType::Integer) => format!("{n}={}", *v as i64),
+            Ok(super::model::VarType::Integer) => format!("{n}={}", *v as i64),
             _ => format!("{n}={v:?}"),
         })
         .collect();

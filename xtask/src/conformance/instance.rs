@@ -16,7 +16,7 @@ use trrex_fmi2::importer::{LogEnv, LogMessage, LogReceiver};
 use trrex_fmi2::types::{self as t, fmi2Component, Fmi2Status, Fmi2Type};
 
 use super::api::Api;
-use super::model::{BaseType, Model};
+use super::model::{Model, VarType};
 use super::Fmu;
 
 /// One message the FMU logged.
@@ -192,19 +192,19 @@ impl<'a> Instance<'a> {
     }
 
     /// Sets one value reference of base type `ty` from an f64.
-    pub fn set_vr(&self, ty: BaseType, vr: u32, v: f64) -> Fmi2Status {
+    pub fn set_vr(&self, ty: VarType, vr: u32, v: f64) -> Fmi2Status {
         let vrs = [vr];
         // SAFETY: one-element arrays, valid component.
         unsafe {
             match ty {
-                BaseType::Real => (self.api.set_real)(self.c, vrs.as_ptr(), 1, [v].as_ptr()),
-                BaseType::Integer => {
+                VarType::Real => (self.api.set_real)(self.c, vrs.as_ptr(), 1, [v].as_ptr()),
+                VarType::Integer => {
                     (self.api.set_integer)(self.c, vrs.as_ptr(), 1, [v as i32].as_ptr())
                 }
-                BaseType::Boolean => {
+                VarType::Boolean => {
                     (self.api.set_boolean)(self.c, vrs.as_ptr(), 1, [(v != 0.0) as i32].as_ptr())
                 }
-                BaseType::String => {
+                VarType::String => {
                     let s = CString::new(format!("{v}")).expect("no NUL in a number");
                     (self.api.set_string)(self.c, vrs.as_ptr(), 1, [s.as_ptr()].as_ptr())
                 }
@@ -213,27 +213,27 @@ impl<'a> Instance<'a> {
     }
 
     /// Reads one value reference of type `ty` as f64 (Strings: their length).
-    pub fn get_vr(&self, ty: BaseType, vr: u32) -> (Fmi2Status, f64) {
+    pub fn get_vr(&self, ty: VarType, vr: u32) -> (Fmi2Status, f64) {
         let vrs = [vr];
         // SAFETY: one-element arrays, valid component.
         unsafe {
             match ty {
-                BaseType::Real => {
+                VarType::Real => {
                     let mut v = [f64::NAN];
                     let s = (self.api.get_real)(self.c, vrs.as_ptr(), 1, v.as_mut_ptr());
                     (s, v[0])
                 }
-                BaseType::Integer => {
+                VarType::Integer => {
                     let mut v = [i32::MIN];
                     let s = (self.api.get_integer)(self.c, vrs.as_ptr(), 1, v.as_mut_ptr());
                     (s, v[0] as f64)
                 }
-                BaseType::Boolean => {
+                VarType::Boolean => {
                     let mut v = [-1];
                     let s = (self.api.get_boolean)(self.c, vrs.as_ptr(), 1, v.as_mut_ptr());
                     (s, v[0] as f64)
                 }
-                BaseType::String => {
+                VarType::String => {
                     let mut v = [std::ptr::null()];
                     let s = (self.api.get_string)(self.c, vrs.as_ptr(), 1, v.as_mut_ptr());
                     let len = if v[0].is_null() {
@@ -323,8 +323,8 @@ impl Scenario {
             .filter(|v| v.causality == "input")
         {
             let value = match v.ty {
-                BaseType::Boolean => f64::from(u8::from(t >= self.t_on)),
-                BaseType::String => continue,
+                VarType::Boolean => f64::from(u8::from(t >= self.t_on)),
+                VarType::String => continue,
                 _ => v.start_f64().unwrap_or(0.0),
             };
             inst.ok(

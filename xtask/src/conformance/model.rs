@@ -9,18 +9,9 @@
 use anyhow::Context;
 use serde::Deserialize;
 
-/// FMI base type of a scalar variable.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum BaseType {
-    /// `Real` (f64).
-    Real,
-    /// `Integer` or `Enumeration` (i32).
-    Integer,
-    /// `Boolean` (fmi2Boolean).
-    Boolean,
-    /// `String`.
-    String,
-}
+/// FMI base type of a scalar variable, as the C functions access it (an `<Enumeration>` is an
+/// Integer): the workspace's one type enum.
+pub use trrex_fmi2::types::VarType;
 
 /// One `ScalarVariable`, with the standard's defaults applied.
 #[derive(Clone, Debug)]
@@ -30,7 +21,7 @@ pub struct Variable {
     /// Value reference.
     pub vr: u32,
     /// Base type.
-    pub ty: BaseType,
+    pub ty: VarType,
     /// `parameter`, `calculatedParameter`, `input`, `output`, `local`, `independent`.
     pub causality: String,
     /// `constant`, `fixed`, `tunable`, `discrete`, `continuous`.
@@ -134,7 +125,7 @@ impl Model {
     }
 
     /// A value reference no variable of type `ty` uses (for "unknown reference" checks).
-    pub fn unused_vr(&self, ty: BaseType) -> u32 {
+    pub fn unused_vr(&self, ty: VarType) -> u32 {
         let max = self
             .variables
             .iter()
@@ -149,16 +140,16 @@ impl Model {
 impl Variable {
     fn from_xml(x: XmlVar) -> anyhow::Result<Self> {
         let (ty, t) = match (x.real, x.integer, x.boolean, x.string, x.enumeration) {
-            (Some(t), ..) => (BaseType::Real, t),
-            (_, Some(t), ..) => (BaseType::Integer, t),
-            (_, _, Some(t), ..) => (BaseType::Boolean, t),
-            (_, _, _, Some(t), _) => (BaseType::String, t),
-            (_, _, _, _, Some(t)) => (BaseType::Integer, t),
+            (Some(t), ..) => (VarType::Real, t),
+            (_, Some(t), ..) => (VarType::Integer, t),
+            (_, _, Some(t), ..) => (VarType::Boolean, t),
+            (_, _, _, Some(t), _) => (VarType::String, t),
+            (_, _, _, _, Some(t)) => (VarType::Integer, t),
             _ => anyhow::bail!("variable `{}` has no type element", x.name),
         };
         let causality = x.causality.unwrap_or_else(|| "local".into());
         let variability = x.variability.unwrap_or_else(|| {
-            if ty == BaseType::Real {
+            if ty == VarType::Real {
                 "continuous".into()
             } else {
                 "discrete".into()
@@ -301,7 +292,7 @@ pub fn test_real(causality: &str, variability: &str, initial: &str) -> Variable 
     Variable {
         name: "v".into(),
         vr: 0,
-        ty: BaseType::Real,
+        ty: VarType::Real,
         causality: causality.into(),
         variability: variability.into(),
         initial: initial.into(),
@@ -339,7 +330,7 @@ mod tests {
         let k = m.var("k").unwrap();
         assert_eq!(
             (k.ty, k.initial.as_str(), k.min),
-            (BaseType::Real, "exact", Some(0.0))
+            (VarType::Real, "exact", Some(0.0))
         );
         assert_eq!(m.var("on").unwrap().variability, "discrete");
         assert_eq!(m.var("on").unwrap().start_f64(), Some(0.0));
@@ -352,6 +343,6 @@ mod tests {
             (m.outputs.clone(), m.initial_unknowns.clone()),
             (vec![3], vec![3])
         );
-        assert_eq!(m.unused_vr(BaseType::Real), 1001);
+        assert_eq!(m.unused_vr(VarType::Real), 1001);
     }
 }

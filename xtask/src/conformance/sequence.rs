@@ -10,7 +10,7 @@ use anyhow::ensure;
 use trrex_fmi2::types::{fmi2Component, fmi2FMUstate, Fmi2Status, Fmi2StatusKind};
 
 use super::instance::{compare_runs, fresh_run, output_names, Instance, Scenario};
-use super::model::BaseType;
+use super::model::VarType;
 use super::{Fmu, Report};
 
 /// The co-simulation states a synchronous slave can be driven into.
@@ -44,7 +44,7 @@ const SETTERS: &[State] = &[Instantiated, InitializationMode, StepComplete];
 const STATUS: &[State] = &[StepComplete, StepFailed, Terminated];
 
 /// Value reference used with functions of type `ty`: an input if any, else any variable.
-fn sample_vr(fmu: &Fmu, ty: BaseType) -> u32 {
+fn sample_vr(fmu: &Fmu, ty: VarType) -> u32 {
     let vars = || fmu.model.variables.iter().filter(move |v| v.ty == ty);
     vars()
         .find(|v| v.causality == "input")
@@ -57,10 +57,10 @@ fn calls(fmu: &Fmu) -> Vec<Call> {
     let a = &fmu.api;
     let h = Scenario::DEFAULT.h;
     let (vr_r, vr_i, vr_b, vr_s) = (
-        sample_vr(fmu, BaseType::Real),
-        sample_vr(fmu, BaseType::Integer),
-        sample_vr(fmu, BaseType::Boolean),
-        sample_vr(fmu, BaseType::String),
+        sample_vr(fmu, VarType::Real),
+        sample_vr(fmu, VarType::Integer),
+        sample_vr(fmu, VarType::Boolean),
+        sample_vr(fmu, VarType::String),
     );
     macro_rules! call {
         ($name:literal, $allowed:expr, |$c:ident, $t:ident| $body:expr) => {

@@ -77,7 +77,7 @@ fn reset_twice(fmu: &Fmu) -> anyhow::Result<String> {
         .model
         .variables
         .iter()
-        .find(|v| v.causality == "parameter" && v.ty == super::model::BaseType::Real);
+        .find(|v| v.causality == "parameter" && v.ty == super::model::VarType::Real);
     inst.ok("fmi2SetupExperiment", inst.setup(0.0, None))?;
     if let Some(v) = changed {
         let x = v.start_f64().unwrap_or(1.0) * 1.01;

@@ -9,7 +9,7 @@ use anyhow::ensure;
 use trrex_fmi2::types::Fmi2Status;
 
 use super::instance::{Instance, Scenario};
-use super::model::{BaseType, Variable};
+use super::model::{VarType, Variable};
 use super::{Fmu, Report};
 
 /// States in which variables can be set.
@@ -36,8 +36,8 @@ fn settable(v: &Variable, phase: Phase) -> bool {
 /// A value different from `x` of the same type (to see whether a refused set changed it).
 fn other_value(v: &Variable, x: f64) -> f64 {
     match v.ty {
-        BaseType::Boolean => 1.0 - x.clamp(0.0, 1.0),
-        BaseType::Integer => x + 1.0,
+        VarType::Boolean => 1.0 - x.clamp(0.0, 1.0),
+        VarType::Integer => x + 1.0,
         _ => {
             let y = x + 1.0 + x.abs() * 0.5;
             match v.max {
@@ -55,7 +55,7 @@ fn set_all(inst: &Instance, phase: Phase, readable: bool) -> Vec<String> {
         .model
         .variables
         .iter()
-        .filter(|v| v.ty != BaseType::String)
+        .filter(|v| v.ty != VarType::String)
     {
         let before = readable.then(|| inst.get_vr(v.ty, v.vr).1);
         let allowed = settable(v, phase);
@@ -168,10 +168,10 @@ pub fn checks(report: &mut Report, fmu: &Fmu) {
 fn unknown_references(inst: &Instance) -> anyhow::Result<String> {
     let mut bad = Vec::new();
     for ty in [
-        BaseType::Real,
-        BaseType::Integer,
-        BaseType::Boolean,
-        BaseType::String,
+        VarType::Real,
+        VarType::Integer,
+        VarType::Boolean,
+        VarType::String,
     ] {
         let unused = inst.model.unused_vr(ty);
         let (g, _) = inst.get_vr(ty, unused);
@@ -185,7 +185,7 @@ fn unknown_references(inst: &Instance) -> anyhow::Result<String> {
             .model
             .variables
             .iter()
-            .find(|v| v.ty == ty && ty == BaseType::Real)
+            .find(|v| v.ty == ty && ty == VarType::Real)
         {
             let mut out = [0.0; 2];
             // SAFETY: two-element arrays.
@@ -214,12 +214,7 @@ fn bad_values(fmu: &Fmu) -> anyhow::Result<String> {
             inst.ok("fmi2ExitInitializationMode", inst.exit_init())?;
             Scenario::DEFAULT.run(&inst, 0, 1)?;
         }
-        for v in fmu
-            .model
-            .variables
-            .iter()
-            .filter(|v| v.ty == BaseType::Real)
-        {
+        for v in fmu.model.variables.iter().filter(|v| v.ty == VarType::Real) {
             if !settable(v, round) {
                 continue;
             }
@@ -253,7 +248,7 @@ fn strings(inst: &Instance) -> anyhow::Result<String> {
         .model
         .variables
         .iter()
-        .filter(|v| v.ty == BaseType::String)
+        .filter(|v| v.ty == VarType::String)
         .collect();
     // SAFETY: the version functions return static strings.
     let (v1, v2) = unsafe { ((inst.api.get_version)(), (inst.api.get_version)()) };
@@ -291,7 +286,7 @@ fn set_string_copies(fmu: &Fmu) -> anyhow::Result<String> {
         .model
         .variables
         .iter()
-        .find(|v| v.ty == BaseType::String && settable(v, Phase::Instantiated))
+        .find(|v| v.ty == VarType::String && settable(v, Phase::Instantiated))
     else {
         return Ok("no settable String variable".into());
     };
