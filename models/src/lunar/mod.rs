@@ -6,10 +6,15 @@
 //!   file, line and field of every error.
 //! - [`rover`] — a description built into a multibody system on a terrain, placed on the
 //!   ground, with its wheel loads and motor powers.
+//! - [`drive`] — speed and curvature commands turned into wheel speed targets and steering
+//!   angles (double Ackermann for RB and HBD, skid steering with the χ factor for 2BG and 4WA).
+//! - [`drm`] — the design reference missions' terrains.
 //!
 //! The shipped descriptions are in `models/params/lunar/` ([`builtin`]).
 
 pub mod description;
+pub mod drive;
+pub mod drm;
 pub mod rover;
 
 pub use description::{Description, DescriptionError};

@@ -31,6 +31,8 @@ pub const TRACTION_KD: f64 = 20.0;
 pub struct Motor {
     /// Joint name.
     pub joint: String,
+    /// The body the joint holds.
+    pub body: usize,
     /// Role.
     pub role: MotorRole,
     /// Element index in the [`Multibody`].
@@ -108,6 +110,7 @@ impl Rover {
             let element = system.add(Box::new(a));
             motors.push(Motor {
                 joint: m.joint.get_ref().clone(),
+                body,
                 role: m.role,
                 element,
                 resistance: m.resistance,

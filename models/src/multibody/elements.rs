@@ -240,6 +240,8 @@ pub struct ContactPoint {
 /// Rim sampling of the edge search: half-angle (rad) and number of samples.
 const RIM_HALF_ANGLE: f64 = 1.92; // 110°
 const RIM_SAMPLES: usize = 23;
+/// Iteration limit of the smooth-ground deepest-point search.
+const RIM_FIXED_POINT_ITERATIONS: usize = 60;
 /// Bisections refining an edge contact's rim angle (20° / 2^20 ≈ 3e-7 rad).
 const RIM_BISECTIONS: usize = 20;
 
@@ -251,9 +253,9 @@ const RIM_BISECTIONS: usize = 20;
 /// P), normal n; the material's IMPACT law gives `F_N = (k pᵉ + c(p) ṗ)/slices` with
 /// `ṗ = −n·v_P` (never pulling), the stiction-transition friction law gives
 /// `F_t = −μ(|v_t|) F_N v_t/|v_t|` with `v_t` the tangential velocity of the material rim point,
-/// and rolling resistance `C_rr F_N` opposes the wheel's travel. The deepest point is found in
-/// closed form on smooth ground (rim point in the direction of −n projected on the wheel plane,
-/// refined twice); near edges ([`Terrain::has_edges_near`]) the lower rim is sampled every 10°
+/// and rolling resistance `C_rr F_N` opposes the wheel's travel. The deepest point is found on
+/// smooth ground as the fixed point of "rim point in the direction of −n projected on the wheel
+/// plane" (exact in one step on a plane); near edges ([`Terrain::has_edges_near`]) the lower rim is sampled every 10°
 /// and every local minimum of the distance refined by bisection on its derivative, so a wheel against a block
 /// touches the ground and the block's edge or face at once.
 pub struct WheelContact {
@@ -330,11 +332,20 @@ impl WheelContact {
             }
         };
         if !t.has_edges_near(c.x, c.y, r) {
+            // Fixed point P = c + r·dir(n(P)): one step on a plane, a contraction of ratio
+            // ≈ r/ρ on ground of curvature radius ρ > r. It must converge: the force is
+            // conservative (and the energy balance closes) only at the true deepest point,
+            // where the rim is tangent to the ground and the spin does no work on the normal.
             let mut n = t.normal(c.x, c.y);
             let mut p = c + rim_dir(&n) * r;
-            for _ in 0..2 {
+            for _ in 0..RIM_FIXED_POINT_ITERATIONS {
                 n = t.normal(p.x, p.y);
-                p = c + rim_dir(&n) * r;
+                let next = c + rim_dir(&n) * r;
+                let moved = (next - p).norm();
+                p = next;
+                if moved < 1e-12 * r {
+                    break;
+                }
             }
             let (d, n) = t.distance(&p.into());
             if d < 0.0 {
