@@ -27,6 +27,7 @@
 //! evaluations) that are printed next to the times.
 
 mod fmu;
+mod lunar;
 mod master;
 mod models;
 
@@ -83,6 +84,7 @@ pub fn registry() -> Registry {
     models::register(&mut reg);
     master::register(&mut reg);
     fmu::register(&mut reg);
+    lunar::register(&mut reg);
     reg
 }
 
