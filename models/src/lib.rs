@@ -26,5 +26,6 @@ pub mod joint;
 pub mod lunar;
 pub mod multibody;
 pub mod params;
+pub mod sphere;
 pub mod terrain;
 pub mod tracked;
