@@ -54,7 +54,7 @@ fn newton_euler_equals_the_momentum_balance() {
             mu_k: 0.24,
             beta: 0.3 * rng.next(),
         };
-        let plane = Plane { env };
+        let plane = Plane::new(env);
         for trial in 0..12 {
             let stick = trial % 2 == 0;
             let y = random_state(&g, &mut rng, stick);
@@ -114,4 +114,58 @@ fn the_no_slip_matrix_is_the_inertia_about_the_contact_point() {
     assert!((lhs - expected).norm() < 1e-12 * expected.norm());
     assert!((lhs - lhs.transpose()).norm() < 1e-12);
     assert!(lhs.symmetric_eigenvalues().iter().all(|&e| e > 0.0));
+}
+
+/// The dissertation's plane (its terrain frame, gravity turned by the slope) and the shared
+/// world-frame terrain (a `PlaneTerrain` rising by β, gravity vertical) are the same physics:
+/// accelerations and forces agree once turned into one frame.
+#[test]
+fn the_shared_terrain_gives_the_same_dynamics_as_the_dissertation_plane() {
+    use trrex_models::sphere::ground::OnTerrain;
+    use trrex_models::terrain::{Material, PlaneTerrain};
+    let g = Geometry::new(&SphereRover::table_4_1());
+    let beta = 0.25;
+    let env = Environment { g: 3.711, crr: 0.05, mu_s: 0.3, mu_k: 0.24, beta };
+    let plane = Plane::new(env);
+    let material = Material { mu_s: 0.3, mu_d: 0.24, crr: 0.05, ..Material::lunar_regolith() };
+    let world = OnTerrain { terrain: PlaneTerrain::slope(0.0, beta, 0.0, material), g: 3.711 };
+    // O → W: turn about y by −β
+    let turn = nalgebra::UnitQuaternion::from_axis_angle(&V3::y_axis(), -beta);
+    let r_wo = turn.to_rotation_matrix().into_inner();
+    let mut rng = Lcg(11);
+    for trial in 0..6 {
+        let stick = trial % 2 == 0;
+        let y_o = random_state(&g, &mut rng, stick);
+        let mut y_w = y_o;
+        let r: V3 = y_o.fixed_rows::<3>(0).into();
+        let v: V3 = y_o.fixed_rows::<3>(3).into();
+        y_w.fixed_rows_mut::<3>(0).copy_from(&(r_wo * r));
+        y_w.fixed_rows_mut::<3>(3).copy_from(&(r_wo * v));
+        let q = dynamics::quaternion(&y_o.fixed_rows::<4>(6).into());
+        let qw = turn.quaternion() * q;
+        y_w.fixed_rows_mut::<4>(6).copy_from(&Vector4::new(qw.w, qw.i, qw.j, qw.k));
+        let legs = LegMotion {
+            gamma: std::array::from_fn(|_| rng.next() + 1.0),
+            gamma_dot: std::array::from_fn(|_| rng.next()),
+            gamma_ddot: std::array::from_fn(|_| 5.0 * rng.next()),
+        };
+        let poses = std::array::from_fn(|j| g.pose(j, legs.gamma[j]));
+        let seed = V3::x();
+        let (mode_o, mode_w) = if stick {
+            (ContactMode::Stick, ContactMode::Stick)
+        } else {
+            (ContactMode::Slip { seed }, ContactMode::Slip { seed: r_wo * seed })
+        };
+        let solve = |gr: &dyn Ground, y: &State, mode| {
+            let site = gr.under(&y.fixed_rows::<3>(0).into(), g.radius);
+            let f = Frame::new(y, &site, g.radius);
+            g.solve(&f, &gr.gravity(), &site, &poses, &legs, mode, 0.0).unwrap()
+        };
+        let a = solve(&plane, &y_o, mode_o);
+        let b = solve(&world, &y_w, mode_w);
+        assert!((r_wo * a.v_dot - b.v_dot).norm() < 1e-12, "{trial}");
+        assert!((a.w_dot - b.w_dot).norm() < 1e-12);
+        assert!((a.f_n - b.f_n).abs() < 1e-10);
+        assert!((r_wo * a.f_fr - b.f_fr).norm() < 1e-10);
+    }
 }

@@ -53,7 +53,7 @@
 
 use super::geometry::{skew, Geometry, LegMotion, LegPose, LEGS, M3, V3};
 use super::ground::ContactSite;
-use nalgebra::{SVector, Vector4};
+use nalgebra::{Quaternion, SVector, Vector4};
 use serde::{Deserialize, Serialize};
 
 /// State size: the 13 chassis states plus the distance and contact-azimuth quadratures.
@@ -84,31 +84,24 @@ pub const V_TRIGGER: f64 = 5e-3;
 /// Seed speed ε (m/s) of the slip direction at the onset of slip.
 pub const SLIP_SEED: f64 = 1e-7;
 
-/// Rotation matrix `C(q)` (chassis → terrain frame) of a unit quaternion (scalar first).
+/// Rotation matrix `C(q)` (chassis → terrain frame) of a quaternion `q = (q0, q1, q2, q3)`
+/// (scalar first, normalised here).
 pub fn rotation(q: &Vector4<f64>) -> M3 {
-    let (q0, q1, q2, q3) = (q[0], q[1], q[2], q[3]);
-    M3::new(
-        q0 * q0 + q1 * q1 - q2 * q2 - q3 * q3,
-        2.0 * (q1 * q2 - q0 * q3),
-        2.0 * (q1 * q3 + q0 * q2),
-        2.0 * (q1 * q2 + q0 * q3),
-        q0 * q0 - q1 * q1 + q2 * q2 - q3 * q3,
-        2.0 * (q2 * q3 - q0 * q1),
-        2.0 * (q1 * q3 - q0 * q2),
-        2.0 * (q2 * q3 + q0 * q1),
-        q0 * q0 - q1 * q1 - q2 * q2 + q3 * q3,
-    )
+    crate::multibody::pose::normalise_quaternion(&quaternion(q))
+        .to_rotation_matrix()
+        .into_inner()
 }
 
-/// `q̇ = ½ q ⊗ (0, ω)` for body rates ω (rad/s).
-pub fn quaternion_rate(q: &Vector4<f64>, w: &V3) -> Vector4<f64> {
-    let (q0, q1, q2, q3) = (q[0], q[1], q[2], q[3]);
-    Vector4::new(
-        -0.5 * (q1 * w.x + q2 * w.y + q3 * w.z),
-        0.5 * (q0 * w.x + q2 * w.z - q3 * w.y),
-        0.5 * (q0 * w.y + q3 * w.x - q1 * w.z),
-        0.5 * (q0 * w.z + q1 * w.y - q2 * w.x),
-    )
+/// The state's quaternion `(q0, q1, q2, q3)` as a nalgebra quaternion.
+pub fn quaternion(q: &Vector4<f64>) -> Quaternion<f64> {
+    Quaternion::new(q[0], q[1], q[2], q[3])
+}
+
+/// `q̇ = ½ q ⊗ (0, ω) + λ (1 − |q|²) q` for body rates ω (rad/s), scalar first
+/// ([`crate::multibody::pose::quaternion_rate`]).
+pub fn quaternion_rate(q: &Vector4<f64>, w: &V3, lambda: f64) -> Vector4<f64> {
+    let d = crate::multibody::pose::quaternion_rate(&quaternion(q), w, lambda);
+    Vector4::new(d.w, d.i, d.j, d.k)
 }
 
 /// Which set of equations holds.

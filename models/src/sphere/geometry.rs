@@ -99,10 +99,7 @@ pub fn mirror_z(j: usize) -> usize {
     [3, 2, 1, 0, 5, 4, 7, 6][j]
 }
 
-/// `[v]×`, the cross-product matrix: `[v]× u = v × u`.
-pub fn skew(v: &V3) -> M3 {
-    M3::new(0.0, -v.z, v.y, v.z, 0.0, -v.x, -v.y, v.x, 0.0)
-}
+pub use crate::multibody::pose::skew;
 
 /// Number of outline points per leg (the edge points checked for ground clearance).
 pub const OUTLINE: usize = 11;

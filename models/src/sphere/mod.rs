@@ -127,26 +127,18 @@ impl Pose {
     }
 }
 
-/// 3-2-1 Euler angles (rad) to a unit quaternion: `q = q_z(yaw) ⊗ q_y(pitch) ⊗ q_x(roll)`.
+/// 3-2-1 Euler angles (rad) to a unit quaternion `(q0, q1, q2, q3)`:
+/// `C = R_z(yaw) R_y(pitch) R_x(roll)` ([`crate::multibody::pose::from_roll_pitch_yaw`]).
 pub fn euler_to_quaternion(roll: f64, pitch: f64, yaw: f64) -> Vector4<f64> {
-    let (sr, cr) = (0.5 * roll).sin_cos();
-    let (sp, cp) = (0.5 * pitch).sin_cos();
-    let (sy, cy) = (0.5 * yaw).sin_cos();
-    Vector4::new(
-        cr * cp * cy + sr * sp * sy,
-        sr * cp * cy - cr * sp * sy,
-        cr * sp * cy + sr * cp * sy,
-        cr * cp * sy - sr * sp * cy,
-    )
+    let q = crate::multibody::pose::from_roll_pitch_yaw(roll, pitch, yaw);
+    Vector4::new(q.w, q.i, q.j, q.k)
 }
 
-/// 3-2-1 Euler angles `(roll, pitch, yaw)` (rad) of a unit quaternion.
+/// 3-2-1 Euler angles `[roll, pitch, yaw]` (rad) of a quaternion `(q0, q1, q2, q3)`.
 pub fn quaternion_to_euler(q: &Vector4<f64>) -> [f64; 3] {
-    let (q0, q1, q2, q3) = (q[0], q[1], q[2], q[3]);
-    let roll = (2.0 * (q0 * q1 + q2 * q3)).atan2(1.0 - 2.0 * (q1 * q1 + q2 * q2));
-    let pitch = (2.0 * (q0 * q2 - q3 * q1)).clamp(-1.0, 1.0).asin();
-    let yaw = (2.0 * (q0 * q3 + q1 * q2)).atan2(1.0 - 2.0 * (q2 * q2 + q3 * q3));
-    [roll, pitch, yaw]
+    let u = crate::multibody::pose::normalise_quaternion(&dynamics::quaternion(q));
+    let (r, p, y) = crate::multibody::pose::roll_pitch_yaw(&u);
+    [r, p, y]
 }
 
 /// Degrees to radians (for the settings below).

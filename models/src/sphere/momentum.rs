@@ -168,7 +168,7 @@ pub fn solve(
     let w: V3 = y.fixed_rows::<3>(super::dynamics::OMEGA).into();
     let q: Vector4<f64> = y.fixed_rows::<4>(QUAT).into();
     let rot = rotation(&(q / q.norm()));
-    let qd = super::dynamics::quaternion_rate(&q, &w);
+    let qd = super::dynamics::quaternion_rate(&q, &w, 0.0);
     let c0 = config(y, legs);
     let u = rates(v_b, w, &legs.gamma_dot);
     // ∂_c (P, H) · ċ by one complex step

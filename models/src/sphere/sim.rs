@@ -161,7 +161,7 @@ impl OdeSystem<N> for View<'_> {
         };
         self.cache.set(Some(Cached { t, y: *y, sol }));
         let q: Vector4<f64> = y.fixed_rows::<4>(QUAT).into();
-        let qd = quaternion_rate(&q, &f.w) - q * (QUAT_RESTORE * (q.norm_squared() - 1.0));
+        let qd = quaternion_rate(&q, &f.w, QUAT_RESTORE);
         let v: V3 = y.fixed_rows::<3>(VEL).into();
         dy.fixed_rows_mut::<3>(POS).copy_from(&v);
         dy.fixed_rows_mut::<3>(VEL).copy_from(&sol.v_dot);
@@ -309,7 +309,7 @@ impl Simulation {
     pub fn new(config: SphereConfig) -> Result<Self, SphereError> {
         config.validate()?;
         let geom = Geometry::new(&config.rover);
-        let ground = Plane { env: config.env };
+        let ground = Plane::new(config.env);
         let t0 = config.t0;
         let actuators =
             std::array::from_fn(|j| LegActuator::new(config.actuator, t0, config.legs0[j]));
