@@ -125,10 +125,24 @@ fn the_shared_terrain_gives_the_same_dynamics_as_the_dissertation_plane() {
     use trrex_models::terrain::{Material, PlaneTerrain};
     let g = Geometry::new(&SphereRover::table_4_1());
     let beta = 0.25;
-    let env = Environment { g: 3.711, crr: 0.05, mu_s: 0.3, mu_k: 0.24, beta };
+    let env = Environment {
+        g: 3.711,
+        crr: 0.05,
+        mu_s: 0.3,
+        mu_k: 0.24,
+        beta,
+    };
     let plane = Plane::new(env);
-    let material = Material { mu_s: 0.3, mu_d: 0.24, crr: 0.05, ..Material::lunar_regolith() };
-    let world = OnTerrain { terrain: PlaneTerrain::slope(0.0, beta, 0.0, material), g: 3.711 };
+    let material = Material {
+        mu_s: 0.3,
+        mu_d: 0.24,
+        crr: 0.05,
+        ..Material::lunar_regolith()
+    };
+    let world = OnTerrain {
+        terrain: PlaneTerrain::slope(0.0, beta, 0.0, material),
+        g: 3.711,
+    };
     // O → W: turn about y by −β
     let turn = nalgebra::UnitQuaternion::from_axis_angle(&V3::y_axis(), -beta);
     let r_wo = turn.to_rotation_matrix().into_inner();
@@ -143,7 +157,8 @@ fn the_shared_terrain_gives_the_same_dynamics_as_the_dissertation_plane() {
         y_w.fixed_rows_mut::<3>(3).copy_from(&(r_wo * v));
         let q = dynamics::quaternion(&y_o.fixed_rows::<4>(6).into());
         let qw = turn.quaternion() * q;
-        y_w.fixed_rows_mut::<4>(6).copy_from(&Vector4::new(qw.w, qw.i, qw.j, qw.k));
+        y_w.fixed_rows_mut::<4>(6)
+            .copy_from(&Vector4::new(qw.w, qw.i, qw.j, qw.k));
         let legs = LegMotion {
             gamma: std::array::from_fn(|_| rng.next() + 1.0),
             gamma_dot: std::array::from_fn(|_| rng.next()),
@@ -154,12 +169,16 @@ fn the_shared_terrain_gives_the_same_dynamics_as_the_dissertation_plane() {
         let (mode_o, mode_w) = if stick {
             (ContactMode::Stick, ContactMode::Stick)
         } else {
-            (ContactMode::Slip { seed }, ContactMode::Slip { seed: r_wo * seed })
+            (
+                ContactMode::Slip { seed },
+                ContactMode::Slip { seed: r_wo * seed },
+            )
         };
         let solve = |gr: &dyn Ground, y: &State, mode| {
             let site = gr.under(&y.fixed_rows::<3>(0).into(), g.radius);
             let f = Frame::new(y, &site, g.radius);
-            g.solve(&f, &gr.gravity(), &site, &poses, &legs, mode, 0.0).unwrap()
+            g.solve(&f, &gr.gravity(), &site, &poses, &legs, mode, 0.0)
+                .unwrap()
         };
         let a = solve(&plane, &y_o, mode_o);
         let b = solve(&world, &y_w, mode_w);

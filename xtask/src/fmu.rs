@@ -23,8 +23,11 @@ use zip::{CompressionMethod, DateTime, ZipWriter};
 pub struct FmuSpec {
     /// Cargo package name of the FMU crate.
     pub package: &'static str,
-    /// `modelIdentifier`: file stem of the cdylib and of the `.fmu`.
+    /// `modelIdentifier`: file stem of the `.fmu` and of the binary inside it.
     pub model_identifier: &'static str,
+    /// The crate's library name, file stem of the cdylib cargo builds (`lib<name>.so`); it is
+    /// packaged as `<modelIdentifier>.so`.
+    pub library: &'static str,
     /// Binary of the same package printing modelDescription.xml on stdout.
     pub xml_bin: &'static str,
     /// Folders (relative to the workspace root) whose files go into `resources/`.
@@ -33,12 +36,23 @@ pub struct FmuSpec {
 
 /// Every FMU of the project (the spherical rover, lunar architectures and tracked vehicle
 /// add their line here).
-pub const FMUS: &[FmuSpec] = &[FmuSpec {
-    package: "trrex-cylinder-fmu",
-    model_identifier: "trrex_cylinder",
-    xml_bin: "trrex_cylinder_xml",
-    resources: &["models/params"],
-}];
+pub const FMUS: &[FmuSpec] = &[
+    FmuSpec {
+        package: "trrex-cylinder-fmu",
+        model_identifier: "trrex_cylinder",
+        library: "trrex_cylinder",
+        xml_bin: "trrex_cylinder_xml",
+        resources: &["models/params"],
+    },
+    // `trrex` is the master's library name, so the rover FMU's cdylib is `libtrrex_rover.so`.
+    FmuSpec {
+        package: "trrex-rover-fmu",
+        model_identifier: "trrex",
+        library: "trrex_rover",
+        xml_bin: "trrex_xml",
+        resources: &["models/params/sphere"],
+    },
+];
 
 /// Options of `cargo xtask fmu`.
 #[derive(clap::Args, Default, Debug)]
@@ -131,7 +145,7 @@ fn model_description(spec: &FmuSpec) -> anyhow::Result<String> {
 /// Writes `<out_dir>/<modelIdentifier>.fmu`.
 fn package(spec: &FmuSpec, out_dir: &Path) -> anyhow::Result<PathBuf> {
     let xml = model_description(spec)?;
-    let lib = release_dir().join(format!("lib{}.so", spec.model_identifier));
+    let lib = release_dir().join(format!("lib{}.so", spec.library));
     let lib_bytes = std::fs::read(&lib).with_context(|| format!("reading {}", lib.display()))?;
     let mut resources = Vec::new();
     for dir in spec.resources {

@@ -1,0 +1,172 @@
+//! The rover's modes and the state machine that switches between them.
+//!
+//! `trrex.fmu` holds every locomotion mode of the rover; the Integer output `mode` says which one
+//! runs (SPEC "Rover FMU interface"): 1 roving, 2 transforming, 3 rolling, 4 tethered. Each mode
+//! is one variant of [`ModeState`], owning the simulation of that mode and answering the same
+//! questions (advance, inputs, the outputs common to every mode). So far only rolling exists;
+//! the roving / transformation / tether issue adds its variants and a `mode_request` input
+//! whose handling lives here ([`ModeState::request`]) without renaming anything.
+
+use crate::rolling::Rolling;
+use serde::{Deserialize, Serialize};
+
+/// A locomotion mode (the codes of the `mode` output).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Mode {
+    /// Six wheels on legs (1).
+    Roving,
+    /// Between roving and rolling (2).
+    Transforming,
+    /// A sphere rolling on its shell (3).
+    Rolling,
+    /// Two halves joined by a tether (4).
+    Tethered,
+}
+
+impl Mode {
+    /// The `mode` output code.
+    pub fn code(self) -> i32 {
+        match self {
+            Mode::Roving => 1,
+            Mode::Transforming => 2,
+            Mode::Rolling => 3,
+            Mode::Tethered => 4,
+        }
+    }
+
+    /// The mode of an output code.
+    pub fn from_code(code: i32) -> Option<Self> {
+        [
+            Mode::Roving,
+            Mode::Transforming,
+            Mode::Rolling,
+            Mode::Tethered,
+        ]
+        .into_iter()
+        .find(|m| m.code() == code)
+    }
+}
+
+/// The outputs every mode provides (SI; terrain frame for positions and velocities).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[allow(missing_docs)]
+pub struct RoverOutputs {
+    pub position: [f64; 3],
+    pub velocity: [f64; 3],
+    pub quaternion: [f64; 4],
+    pub euler: [f64; 3],
+    pub omega: [f64; 3],
+    pub gamma: [f64; 8],
+    pub gamma_dot: [f64; 8],
+    pub f_n: f64,
+    pub f_fr: f64,
+    pub slip_ratio: f64,
+    pub contact_speed: f64,
+    pub energy: f64,
+    pub distance: f64,
+    pub heading: f64,
+    pub speed: f64,
+    pub rolling_rate: f64,
+    pub contact_azimuth: f64,
+    pub slipping: bool,
+    pub interference: bool,
+    pub stalled: bool,
+    pub lifted: bool,
+    /// The leg (1-8) that interfered first, 0 if none.
+    pub interference_leg: i32,
+    pub mode: i32,
+}
+
+/// Why a step did not complete.
+#[derive(Debug)]
+pub enum StepFailure {
+    /// The integrator stopped at `time` (s, model clock) and cannot go on.
+    Discard {
+        /// Time the state belongs to (s, model clock).
+        time: f64,
+        /// Why.
+        message: String,
+    },
+    /// The call itself was wrong.
+    Error(String),
+}
+
+/// The running mode with its simulation.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub enum ModeState {
+    /// The spherical rover rolling.
+    Rolling(Box<Rolling>),
+}
+
+impl ModeState {
+    /// Which mode runs.
+    pub fn mode(&self) -> Mode {
+        match self {
+            ModeState::Rolling(_) => Mode::Rolling,
+        }
+    }
+
+    /// Model time (s, 0 at the experiment start).
+    pub fn time(&self) -> f64 {
+        match self {
+            ModeState::Rolling(r) => r.time(),
+        }
+    }
+
+    /// Integrates exactly to `t` (s, model clock).
+    pub fn advance(&mut self, t: f64) -> Result<(), StepFailure> {
+        match self {
+            ModeState::Rolling(r) => r.advance(t),
+        }
+    }
+
+    /// Commands leg `j` (0-based).
+    pub fn set_leg_command(&mut self, j: usize, cmd: f64) -> Result<(), String> {
+        match self {
+            ModeState::Rolling(r) => r.set_leg_command(j, cmd),
+        }
+    }
+
+    /// Starts or stops the mode's built-in actuation.
+    pub fn set_actuate(&mut self, on: bool) {
+        match self {
+            ModeState::Rolling(r) => r.set_actuate(on),
+        }
+    }
+
+    /// The outputs common to every mode.
+    pub fn outputs(&self) -> RoverOutputs {
+        match self {
+            ModeState::Rolling(r) => r.outputs(),
+        }
+    }
+
+    /// Right-hand-side evaluations so far.
+    pub fn rhs_evaluations(&self) -> u64 {
+        match self {
+            ModeState::Rolling(r) => r.rhs_evaluations(),
+        }
+    }
+
+    /// Latched model events since the start, as `(what, time s model clock)`.
+    pub fn latched_events(&self) -> Vec<(&'static str, f64)> {
+        match self {
+            ModeState::Rolling(r) => r.latched_events(),
+        }
+    }
+
+    /// A request to switch to mode `code`: refused with a reason unless the rover can honour it
+    /// in its present state (only rolling exists so far).
+    pub fn request(&mut self, code: i32) -> Result<(), String> {
+        match Mode::from_code(code) {
+            Some(m) if m == self.mode() => Ok(()),
+            Some(m) => Err(format!(
+                "mode {} ({m:?}) is not available in this version of trrex.fmu; the rover stays in mode {} ({:?})",
+                code,
+                self.mode().code(),
+                self.mode()
+            )),
+            None => Err(format!("no mode {code} (1 roving, 2 transforming, 3 rolling, 4 tethered)")),
+        }
+    }
+}

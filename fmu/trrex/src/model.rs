@@ -1,0 +1,290 @@
+//! [`TrrexFmu`]: the rover's modes behind the FMI variable table.
+//!
+//! Life cycle (as the cylinder FMU): parameters and inputs are stored as they are set; the mode's
+//! simulation is built from the effective parameters at `fmi2EnterInitializationMode` (so
+//! outputs can be read in Initialization Mode) and again at `fmi2ExitInitializationMode`
+//! (exact parameters may still change in between). From then on inputs go straight to the
+//! running mode and `fmi2DoStep` is its `advance(t + h)`. The rover starts rolling (mode 3),
+//! the only mode so far.
+//!
+//! The FMU state is the whole struct: a clone for `fmi2GetFMUstate`, postcard bytes for
+//! serialization (the simulation's own serde snapshot, bit-exact).
+
+use crate::mode::{ModeState, RoverOutputs, StepFailure};
+use crate::params::{Override, ParamLayers};
+use crate::rolling::Rolling;
+use crate::variables::{self, vr};
+use serde::{Deserialize, Serialize};
+use std::cell::Cell;
+use std::path::{Path, PathBuf};
+use trrex_fmi2::{DefaultExperiment, FmuModel, ModelInfo, StepOutcome, Variable};
+
+/// The exported model.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct TrrexFmu {
+    /// The resources folder (a deserialized state takes the restoring instance's folder).
+    #[serde(skip)]
+    resources: Option<PathBuf>,
+    params: ParamLayers,
+    leg_cmd: [f64; 8],
+    actuate: bool,
+    state: Option<ModeState>,
+    /// Experiment start time, s: the model clock starts at 0 there.
+    start_time: f64,
+    /// Why the simulation could not be built from the current parameters.
+    build_error: Option<String>,
+    /// Outputs of the current state, computed on the first read after a change.
+    #[serde(skip)]
+    cache: Cell<Option<RoverOutputs>>,
+    /// Latched events already reported under logEvents.
+    reported: Vec<String>,
+}
+
+/// Index 0..8 of `r` in the leg group starting at `base`.
+fn leg(r: u32, base: u32) -> Option<usize> {
+    (base..base + 8).contains(&r).then(|| (r - base) as usize)
+}
+
+impl TrrexFmu {
+    /// The running mode (after initialization).
+    pub fn state(&self) -> Option<&ModeState> {
+        self.state.as_ref()
+    }
+
+    fn rebuild(&mut self) -> Result<(), String> {
+        self.cache.set(None);
+        match Rolling::build(self.params.effective(), self.leg_cmd, self.actuate) {
+            Ok(r) => {
+                self.state = Some(ModeState::Rolling(Box::new(r)));
+                self.build_error = None;
+                Ok(())
+            }
+            Err(e) => {
+                self.state = None;
+                self.build_error = Some(e.clone());
+                Err(e)
+            }
+        }
+    }
+
+    fn outputs(&self, var: &Variable) -> Result<RoverOutputs, String> {
+        match (&self.state, &self.build_error) {
+            (Some(s), _) => Ok(self.cache.get().unwrap_or_else(|| {
+                let o = s.outputs();
+                self.cache.set(Some(o));
+                o
+            })),
+            (None, Some(e)) => Err(format!("`{}` is not available: {e}", var.name)),
+            (None, None) => Err(format!(
+                "`{}` is available from fmi2EnterInitializationMode on",
+                var.name
+            )),
+        }
+    }
+}
+
+impl FmuModel for TrrexFmu {
+    const INFO: ModelInfo = ModelInfo {
+        model_name: "trrex",
+        model_identifier: "trrex",
+        description:
+            "The whole TRREx rover; rolling mode: the spherical TRREx (13-state Newton-Euler \
+                      model with slip/no-slip switching, end-over-end and on-chassis gaits, \
+                      interference / stall / lift-off monitors)",
+        version: "0.1.0",
+        author: "TRREx co-simulation project",
+        license: "MIT OR Apache-2.0",
+        default_experiment: DefaultExperiment {
+            start_time: 0.0,
+            stop_time: 20.0,
+            step_size: 1e-2,
+            tolerance: None,
+        },
+    };
+
+    fn variables() -> &'static [Variable] {
+        variables::table()
+    }
+
+    fn instantiate(resources: Option<&Path>) -> Result<Self, String> {
+        Ok(Self {
+            resources: resources.map(Path::to_path_buf),
+            params: ParamLayers::default(),
+            leg_cmd: [0.0; 8],
+            actuate: false,
+            state: None,
+            start_time: 0.0,
+            build_error: None,
+            cache: Cell::new(None),
+            reported: Vec::new(),
+        })
+    }
+
+    fn get_real(&self, var: &Variable) -> Result<f64, String> {
+        if var.vr < vr::LEG_CMD {
+            return self
+                .params
+                .effective()
+                .real(var.vr)
+                .ok_or_else(|| format!("`{}` is not a Real of trrex", var.name));
+        }
+        if let Some(j) = leg(var.vr, vr::LEG_CMD) {
+            return Ok(self.leg_cmd[j]);
+        }
+        let o = self.outputs(var)?;
+        if let Some(j) = leg(var.vr, vr::LEG_GAMMA) {
+            return Ok(o.gamma[j]);
+        }
+        if let Some(j) = leg(var.vr, vr::LEG_GAMMA_DOT) {
+            return Ok(o.gamma_dot[j]);
+        }
+        Ok(match var.vr {
+            r @ vr::X..=vr::Z => o.position[(r - vr::X) as usize],
+            r @ vr::VX..=vr::VZ => o.velocity[(r - vr::VX) as usize],
+            r if (vr::Q0..vr::Q0 + 4).contains(&r) => o.quaternion[(r - vr::Q0) as usize],
+            vr::ROLL => o.euler[0],
+            vr::PITCH => o.euler[1],
+            vr::YAW => o.euler[2],
+            r if (vr::WX..vr::WX + 3).contains(&r) => o.omega[(r - vr::WX) as usize],
+            vr::F_N => o.f_n,
+            vr::F_FR => o.f_fr,
+            vr::DISTANCE => o.distance,
+            vr::HEADING => o.heading,
+            vr::SLIP_RATIO => o.slip_ratio,
+            vr::CONTACT_SPEED => o.contact_speed,
+            vr::ENERGY => o.energy,
+            vr::SPEED => o.speed,
+            vr::ROLLING_RATE => o.rolling_rate,
+            vr::CONTACT_AZIMUTH => o.contact_azimuth,
+            _ => return Err(format!("`{}` is not a Real of trrex", var.name)),
+        })
+    }
+
+    fn set_real(&mut self, var: &Variable, value: f64) -> Result<(), String> {
+        if let Some(j) = leg(var.vr, vr::LEG_CMD) {
+            if let Some(s) = &mut self.state {
+                self.cache.set(None);
+                s.set_leg_command(j, value)?;
+            }
+            self.leg_cmd[j] = value;
+            return Ok(());
+        }
+        self.params.set(Override::Real(var.vr, value))
+    }
+
+    fn get_integer(&self, var: &Variable) -> Result<i32, String> {
+        let p = self.params.effective();
+        match var.vr {
+            vr::GAIT => return Ok(p.gait),
+            vr::POSE => return Ok(p.pose),
+            _ => {}
+        }
+        let o = self.outputs(var)?;
+        Ok(match var.vr {
+            vr::MODE => o.mode,
+            vr::INTERFERENCE_LEG => o.interference_leg,
+            vr::RHS_EVALUATIONS => self.state.as_ref().map_or(0, |s| {
+                i32::try_from(s.rhs_evaluations()).unwrap_or(i32::MAX)
+            }),
+            _ => return Err(format!("`{}` is not an Integer of trrex", var.name)),
+        })
+    }
+
+    fn set_integer(&mut self, var: &Variable, value: i32) -> Result<(), String> {
+        self.params.set(Override::Integer(var.vr, value))
+    }
+
+    fn get_boolean(&self, var: &Variable) -> Result<bool, String> {
+        if var.vr == vr::ACTUATE {
+            return Ok(self.actuate);
+        }
+        let o = self.outputs(var)?;
+        Ok(match var.vr {
+            vr::SLIPPING => o.slipping,
+            vr::INTERFERENCE => o.interference,
+            vr::STALLED => o.stalled,
+            vr::LIFTED => o.lifted,
+            _ => return Err(format!("`{}` is not a Boolean of trrex", var.name)),
+        })
+    }
+
+    fn set_boolean(&mut self, var: &Variable, value: bool) -> Result<(), String> {
+        if var.vr != vr::ACTUATE {
+            return Err(format!("`{}` cannot be set", var.name));
+        }
+        if let Some(s) = &mut self.state {
+            self.cache.set(None);
+            s.set_actuate(value);
+        }
+        self.actuate = value;
+        Ok(())
+    }
+
+    fn get_string(&self, var: &Variable) -> Result<String, String> {
+        match var.vr {
+            vr::PARAMETER_SET => Ok(self.params.parameter_set.clone()),
+            _ => Err(format!("`{}` is not a String of trrex", var.name)),
+        }
+    }
+
+    fn set_string(&mut self, var: &Variable, value: &str) -> Result<(), String> {
+        match var.vr {
+            vr::PARAMETER_SET => self
+                .params
+                .set_parameter_set(value, self.resources.as_deref()),
+            _ => Err(format!("`{}` is not a String of trrex", var.name)),
+        }
+    }
+
+    fn enter_initialization(&mut self, start_time: f64) -> Result<(), String> {
+        self.start_time = start_time;
+        // A failure here is reported when reading outputs or at exit, where parameters that
+        // are still wrong become an error: exact parameters may be corrected in between.
+        let _ = self.rebuild();
+        Ok(())
+    }
+
+    fn exit_initialization(&mut self) -> Result<(), String> {
+        self.rebuild()
+    }
+
+    fn do_step(&mut self, t: f64, h: f64) -> StepOutcome {
+        self.cache.set(None);
+        let Some(s) = &mut self.state else {
+            return StepOutcome::Error("no simulation (not initialized)".into());
+        };
+        match s.advance(t + h - self.start_time) {
+            Ok(()) => StepOutcome::Complete,
+            Err(StepFailure::Discard { time, message }) => StepOutcome::Discard {
+                last_successful_time: time + self.start_time,
+                message,
+            },
+            Err(StepFailure::Error(message)) => StepOutcome::Error(message),
+        }
+    }
+
+    fn take_events(&mut self) -> Vec<String> {
+        let Some(s) = &self.state else {
+            return Vec::new();
+        };
+        let mut events = Vec::new();
+        for (what, t) in s.latched_events() {
+            if !self.reported.iter().any(|r| r == what) {
+                self.reported.push(what.to_owned());
+                events.push(format!("{what}, at t = {:.6} s", t + self.start_time));
+            }
+        }
+        events
+    }
+
+    fn serialize(&self) -> Result<Vec<u8>, String> {
+        postcard::to_stdvec(self).map_err(|e| format!("serializing the FMU state: {e}"))
+    }
+
+    fn deserialize(bytes: &[u8], resources: Option<&Path>) -> Result<Self, String> {
+        let mut model: Self =
+            postcard::from_bytes(bytes).map_err(|e| format!("deserializing the FMU state: {e}"))?;
+        model.resources = resources.map(Path::to_path_buf);
+        Ok(model)
+    }
+}

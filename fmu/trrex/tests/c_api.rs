@@ -1,0 +1,322 @@
+//! trrex.fmu through its exported C functions, called from Rust as an importer would (the
+//! packaged .so is tested by `cargo xtask conformance`): names and start values, parameter
+//! precedence, bad values, the mode output, case study I through the FMU equal to driving the
+//! simulation directly, FMU state round trips, stall logged once.
+
+use std::ffi::{CStr, CString};
+use std::ptr::null_mut;
+use trrex_fmi2::capture::LogCapture as Log;
+use trrex_fmi2::types::*;
+use trrex_rover::variables::vr;
+use trrex_rover::*;
+
+fn resources_uri() -> CString {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../models/params/sphere")
+        .canonicalize()
+        .unwrap();
+    CString::new(format!("file://{}", dir.display())).unwrap()
+}
+
+fn instantiate(log: &Log) -> fmi2Component {
+    let cb = log.callbacks();
+    let guid = CString::new(guid()).unwrap();
+    let c = unsafe {
+        fmi2Instantiate(
+            c"rover".as_ptr(),
+            Fmi2Type::CO_SIMULATION,
+            guid.as_ptr(),
+            resources_uri().as_ptr(),
+            &cb,
+            FMI2_FALSE,
+            FMI2_FALSE,
+        )
+    };
+    assert!(!c.is_null(), "{:?}", log.entries());
+    c
+}
+
+fn real(c: fmi2Component, r: u32) -> f64 {
+    let mut v = f64::NAN;
+    assert_eq!(unsafe { fmi2GetReal(c, &r, 1, &mut v) }, Fmi2Status::OK);
+    v
+}
+
+fn int(c: fmi2Component, r: u32) -> i32 {
+    let mut v = -1;
+    assert_eq!(unsafe { fmi2GetInteger(c, &r, 1, &mut v) }, Fmi2Status::OK);
+    v
+}
+
+fn boolean(c: fmi2Component, r: u32) -> bool {
+    let mut v = FMI2_FALSE;
+    assert_eq!(unsafe { fmi2GetBoolean(c, &r, 1, &mut v) }, Fmi2Status::OK);
+    v != FMI2_FALSE
+}
+
+fn set_real(c: fmi2Component, r: u32, v: f64) -> Fmi2Status {
+    unsafe { fmi2SetReal(c, &r, 1, &v) }
+}
+
+fn set_int(c: fmi2Component, r: u32, v: i32) -> Fmi2Status {
+    unsafe { fmi2SetInteger(c, &r, 1, &v) }
+}
+
+fn set_string(c: fmi2Component, r: u32, v: &str) -> Fmi2Status {
+    let s = CString::new(v).unwrap();
+    unsafe { fmi2SetString(c, &r, 1, &s.as_ptr()) }
+}
+
+fn init(c: fmi2Component, stop: f64) {
+    unsafe {
+        assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, stop), Fmi2Status::OK);
+        assert_eq!(fmi2EnterInitializationMode(c), Fmi2Status::OK);
+        assert_eq!(fmi2ExitInitializationMode(c), Fmi2Status::OK);
+    }
+}
+
+/// Steps `n` × `h` from `t0` with the gait actuating; returns (x, wy, γ1) bit patterns.
+fn roll(c: fmi2Component, t0: f64, n: usize, h: f64) -> Vec<[u64; 3]> {
+    assert_eq!(
+        unsafe { fmi2SetBoolean(c, &vr::ACTUATE, 1, &FMI2_TRUE) },
+        Fmi2Status::OK
+    );
+    let mut t = t0;
+    (0..n)
+        .map(|_| {
+            assert_eq!(unsafe { fmi2DoStep(c, t, h, 0) }, Fmi2Status::OK);
+            t += h;
+            [real(c, vr::X), real(c, vr::WX + 1), real(c, vr::LEG_GAMMA)].map(f64::to_bits)
+        })
+        .collect()
+}
+
+#[test]
+fn model_description_matches_the_table() {
+    let xml = model_description_xml();
+    assert!(xml.contains(&format!("guid=\"{}\"", guid())));
+    assert!(xml.contains("modelIdentifier=\"trrex\""));
+    assert!(xml.contains("canGetAndSetFMUstate=\"true\""));
+    assert!(xml.contains("name=\"leg[8].cmd\""));
+    let outputs = variables::table()
+        .iter()
+        .filter(|v| v.causality == trrex_fmi2::Causality::Output)
+        .count();
+    let section = xml
+        .split("<Outputs>")
+        .nth(1)
+        .unwrap()
+        .split("</Outputs>")
+        .next()
+        .unwrap();
+    assert_eq!(section.matches("<Unknown").count(), outputs);
+}
+
+#[test]
+fn start_values_in_the_table_are_what_an_instance_starts_from() {
+    let log = Log::default();
+    let c = instantiate(&log);
+    unsafe { assert_eq!(fmi2EnterInitializationMode(c), Fmi2Status::OK) };
+    for v in variables::table() {
+        match v.start {
+            trrex_fmi2::Start::Real(s) => assert_eq!(real(c, v.vr), s, "{}", v.name),
+            trrex_fmi2::Start::Integer(s) => assert_eq!(int(c, v.vr), s, "{}", v.name),
+            trrex_fmi2::Start::Boolean(s) => assert_eq!(boolean(c, v.vr), s, "{}", v.name),
+            _ => {}
+        }
+    }
+    assert_eq!(int(c, vr::MODE), 3, "rolling");
+    assert_eq!(real(c, vr::Z), 0.5, "resting on the terrain");
+    unsafe { fmi2FreeInstance(c) };
+}
+
+#[test]
+fn parameter_set_and_explicit_values_follow_the_documented_precedence() {
+    let log = Log::default();
+    let c = instantiate(&log);
+    assert_eq!(set_real(c, vr::ML, 7.5), Fmi2Status::OK);
+    assert_eq!(
+        set_string(
+            c,
+            vr::PARAMETER_SET,
+            "chassis_c.toml,legs_c3.toml,terrain_VI.toml"
+        ),
+        Fmi2Status::OK
+    );
+    assert_eq!(
+        set_string(c, vr::PARAMETER_SET, "no_such.toml"),
+        Fmi2Status::ERROR
+    );
+    assert!(log.last_error().contains("no_such.toml"));
+    unsafe { assert_eq!(fmi2EnterInitializationMode(c), Fmi2Status::OK) };
+    assert_eq!(real(c, vr::DS), 1.25, "chassis C from the file");
+    assert_eq!(real(c, vr::LX), 0.5148, "legs C3 from the file");
+    assert_eq!(real(c, vr::CRR), 0.1, "terrain VI from the file");
+    assert_eq!(real(c, vr::ML), 7.5, "explicit value wins");
+    assert_eq!(real(c, vr::Z), 0.625, "rests on the larger shell");
+    let mut s: fmi2String = std::ptr::null();
+    unsafe {
+        assert_eq!(
+            fmi2GetString(c, &vr::PARAMETER_SET, 1, &mut s),
+            Fmi2Status::OK
+        );
+        assert_eq!(
+            CStr::from_ptr(s).to_str().unwrap(),
+            "chassis_c.toml,legs_c3.toml,terrain_VI.toml"
+        );
+        assert_eq!(fmi2ExitInitializationMode(c), Fmi2Status::OK);
+        fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn bad_values_are_refused_with_the_variable_named() {
+    let log = Log::default();
+    let c = instantiate(&log);
+    unsafe {
+        assert_eq!(set_real(c, vr::LEG_CMD + 7, f64::NAN), Fmi2Status::ERROR);
+        assert!(
+            log.last_error().contains("leg[8].cmd"),
+            "{}",
+            log.last_error()
+        );
+        assert_eq!(set_real(c, vr::M, -1.0), Fmi2Status::ERROR);
+        assert!(log.last_error().contains("`M`"));
+        assert_eq!(set_int(c, vr::GAIT, 3), Fmi2Status::ERROR);
+        assert_eq!(
+            set_real(c, vr::X, 0.0),
+            Fmi2Status::ERROR,
+            "outputs cannot be set"
+        );
+        // kinetic friction above static: refused at initialization, naming the field
+        assert_eq!(set_real(c, vr::MU_K, 0.5), Fmi2Status::OK);
+        assert_eq!(fmi2EnterInitializationMode(c), Fmi2Status::OK);
+        assert_eq!(fmi2ExitInitializationMode(c), Fmi2Status::ERROR);
+        assert!(log.last_error().contains("mu_k"), "{}", log.last_error());
+        assert_eq!(set_real(c, vr::MU_K, 0.12), Fmi2Status::OK);
+        assert_eq!(fmi2ExitInitializationMode(c), Fmi2Status::OK);
+        assert_eq!(
+            set_real(c, vr::DS, 1.1),
+            Fmi2Status::ERROR,
+            "fixed after init"
+        );
+        fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn the_fmu_adds_nothing_to_the_physics() {
+    let log = Log::default();
+    let c = instantiate(&log);
+    init(c, 10.0);
+    let via_fmu = roll(c, 0.0, 300, 0.01);
+    assert!(
+        f64::from_bits(via_fmu.last().unwrap()[0]) > 0.3,
+        "case I rolls toward +x"
+    );
+    unsafe { fmi2FreeInstance(c) };
+    let p = params::Params::defaults();
+    let mut direct = rolling::Rolling::build(&p, [0.0; 8], true).unwrap();
+    let mut t = 0.0;
+    let expected: Vec<[u64; 3]> = (0..300)
+        .map(|_| {
+            t += 0.01;
+            direct.advance(t).map_err(|_| ()).unwrap();
+            let o = direct.outputs();
+            [o.position[0], o.omega[1], o.gamma[0]].map(f64::to_bits)
+        })
+        .collect();
+    assert_eq!(via_fmu, expected);
+}
+
+#[test]
+fn fmu_state_and_serialization_continue_bit_for_bit() {
+    let log = Log::default();
+    let c = instantiate(&log);
+    init(c, 10.0);
+    roll(c, 0.0, 100, 0.01);
+    unsafe {
+        let mut state: fmi2FMUstate = null_mut();
+        assert_eq!(fmi2GetFMUstate(c, &mut state), Fmi2Status::OK);
+        let first = roll(c, 1.0, 100, 0.01);
+        assert_eq!(fmi2SetFMUstate(c, state), Fmi2Status::OK);
+        assert_eq!(roll(c, 1.0, 100, 0.01), first);
+        let mut size = 0;
+        assert_eq!(
+            fmi2SerializedFMUstateSize(c, state, &mut size),
+            Fmi2Status::OK
+        );
+        let mut bytes = vec![0 as fmi2Byte; size];
+        assert_eq!(
+            fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr(), size),
+            Fmi2Status::OK
+        );
+        let fresh = instantiate(&log);
+        let mut restored: fmi2FMUstate = null_mut();
+        assert_eq!(
+            fmi2DeSerializeFMUstate(fresh, bytes.as_ptr(), size, &mut restored),
+            Fmi2Status::OK
+        );
+        assert_eq!(fmi2SetFMUstate(fresh, restored), Fmi2Status::OK);
+        assert_eq!(roll(fresh, 1.0, 100, 0.01), first);
+        fmi2FreeFMUstate(c, &mut state);
+        fmi2FreeFMUstate(fresh, &mut restored);
+        fmi2FreeInstance(fresh);
+        fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn a_stall_is_reported_as_output_and_logged_as_an_event() {
+    // Case study II terrain: end-over-end stalls.
+    let log = Log::default();
+    let c = instantiate(&log);
+    assert_eq!(
+        set_string(c, vr::PARAMETER_SET, "case2.toml"),
+        Fmi2Status::OK
+    );
+    unsafe {
+        assert_eq!(
+            fmi2SetDebugLogging(c, FMI2_TRUE, 0, std::ptr::null()),
+            Fmi2Status::OK
+        )
+    };
+    init(c, 30.0);
+    assert_eq!(
+        unsafe { fmi2SetBoolean(c, &vr::ACTUATE, 1, &FMI2_TRUE) },
+        Fmi2Status::OK
+    );
+    let mut t = 0.0;
+    while t < 20.0 && !boolean(c, vr::STALLED) {
+        assert_eq!(unsafe { fmi2DoStep(c, t, 0.05, 1) }, Fmi2Status::OK);
+        t += 0.05;
+    }
+    assert!(boolean(c, vr::STALLED), "case II end-over-end stalls");
+    let stalls = log
+        .entries()
+        .iter()
+        .filter(|(_, _, m)| m.starts_with("stall:"))
+        .count();
+    assert_eq!(stalls, 1, "reported once: {:?}", log.entries());
+    unsafe { fmi2FreeInstance(c) };
+}
+
+#[test]
+fn external_legs_follow_their_commands_and_interference_names_the_leg() {
+    let log = Log::default();
+    let c = instantiate(&log);
+    assert_eq!(set_int(c, vr::GAIT, 0), Fmi2Status::OK);
+    init(c, 10.0);
+    // standing on the tips of legs 3, 4, 6, 7: opening leg 6 swings it into the ground
+    assert_eq!(set_real(c, vr::LEG_CMD + 5, 1.0), Fmi2Status::OK);
+    let mut t = 0.0;
+    for _ in 0..100 {
+        assert_eq!(unsafe { fmi2DoStep(c, t, 0.01, 1) }, Fmi2Status::OK);
+        t += 0.01;
+    }
+    assert!(boolean(c, vr::INTERFERENCE));
+    assert_eq!(int(c, vr::INTERFERENCE_LEG), 6);
+    assert!((real(c, vr::LEG_GAMMA + 5) - real(c, vr::OPENING_ANGLE)).abs() < 1e-9);
+    assert!(real(c, vr::LEG_GAMMA).abs() < 1e-12, "leg 1 stays closed");
+    unsafe { fmi2FreeInstance(c) };
+}
