@@ -70,6 +70,9 @@ pub enum Command {
         #[arg(long, default_value = "target/trade")]
         out_dir: PathBuf,
     },
+    /// Run a parameter study (grid, zip, CSV or random cases, searches) in parallel, as
+    /// shards, or as a Slurm array job; `trrex sweep merge` joins shard files.
+    Sweep(crate::sweep::cli::SweepArgs),
 }
 
 /// Options shared by `simulate` and `run`.
@@ -159,6 +162,7 @@ fn dispatch(cli: Cli) -> Result<i32, MasterError> {
             println!("trrex trade: wrote {}", dir.display());
             Ok(0)
         }
+        Command::Sweep(args) => crate::sweep::cli::main(args),
     }
 }
 
@@ -312,7 +316,7 @@ fn report(summary: &RunSummary, out: &Path, plot: Option<&Path>) {
     eprintln!("{line}");
 }
 
-fn install_interrupt_handler(flag: Arc<AtomicBool>) {
+pub(crate) fn install_interrupt_handler(flag: Arc<AtomicBool>) {
     // A second Ctrl-C while the first is being handled quits at once.
     let _ = ctrlc::set_handler(move || {
         if flag.swap(true, Ordering::Relaxed) {

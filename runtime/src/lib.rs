@@ -10,4 +10,5 @@ pub mod master;
 pub mod plot;
 pub mod results;
 pub mod script;
+pub mod sweep;
 pub mod trade;
