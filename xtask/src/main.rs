@@ -7,12 +7,14 @@
 //! - `demo` — the main job: package the FMU, run the demo mission, write CSV and a plot.
 //! - `test` — every test: fmt, clippy, packaging, `cargo test`, conformance.
 //! - `tracked` — the tracked vehicle's 14-DOF drivetrain: modes and a torque-step response.
+//! - `slurm` — `trrex sweep` on a one-node Slurm cluster started here (installs Slurm if missing).
 
 mod bench;
 mod conformance;
 mod demo;
 mod fmu;
 mod python;
+mod slurm;
 mod test;
 mod tracked;
 mod workspace;
@@ -42,6 +44,8 @@ enum Task {
     Test(test::Args),
     /// Tracked vehicle drivetrain: modal analysis and torque-step response (target/tracked/).
     Tracked(tracked::Args),
+    /// Run the example studies on a one-node Slurm cluster started here; compare with local runs.
+    Slurm(slurm::Args),
 }
 
 fn main() {
@@ -54,6 +58,7 @@ fn main() {
         Task::Demo(a) => demo::run(&a),
         Task::Test(a) => test::run(&a),
         Task::Tracked(a) => tracked::run(&a),
+        Task::Slurm(a) => slurm::run(&a),
     };
     if let Err(e) = result {
         eprintln!("xtask: error: {e:#}");

@@ -9,6 +9,9 @@ pub struct Args {
     /// Skip `cargo fmt --check` and clippy (quicker local loops).
     #[arg(long)]
     pub no_lint: bool,
+    /// Also run `cargo xtask slurm` (installs Slurm with apt if missing: needs root; not in CI).
+    #[arg(long)]
+    pub slurm: bool,
 }
 
 /// Runs every test; fails on the first failing stage.
@@ -38,6 +41,9 @@ fn run_all(args: &Args) -> anyhow::Result<()> {
     stage("conformance", || {
         crate::conformance::run(&Default::default())
     })?;
+    if args.slurm {
+        stage("slurm", || crate::slurm::run(&Default::default()))?;
+    }
     println!("xtask test: all stages passed");
     Ok(())
 }
