@@ -189,30 +189,35 @@ pub fn run(study: &Study, opts: &SweepOptions) -> Result<SweepOutcome, MasterErr
         verbose: opts.verbose,
     };
     let started = Instant::now();
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs)
-        .thread_name(|i| format!("sweep-{i}"))
-        .build()
-        .map_err(|e| MasterError::Config(format!("cannot start {jobs} threads: {e}")))?;
-    pool.install(|| {
-        todo.par_iter().with_max_len(1).for_each(|&i| {
-            if opts.interrupt.load(Ordering::Relaxed) {
-                return;
+    let work = |&i: &usize| {
+        if opts.interrupt.load(Ordering::Relaxed) {
+            return;
+        }
+        let Some(row) = case_row(study, i, &ctl) else {
+            return;
+        };
+        let failed = !row.error().is_empty();
+        if let Some(app) = lock(&appender).as_mut() {
+            if let Err(e) = app.append(&row) {
+                lock(&write_error).get_or_insert(e);
+                opts.interrupt.store(true, Ordering::Relaxed);
             }
-            let Some(row) = case_row(study, i, &ctl) else {
-                return;
-            };
-            let failed = !row.error().is_empty();
-            if let Some(app) = lock(&appender).as_mut() {
-                if let Err(e) = app.append(&row) {
-                    lock(&write_error).get_or_insert(e);
-                    opts.interrupt.store(true, Ordering::Relaxed);
-                }
-            }
-            lock(&fresh).push(row);
-            progress.done(failed);
-        })
-    });
+        }
+        lock(&fresh).push(row);
+        progress.done(failed);
+    };
+    if jobs == 1 {
+        // On the caller's thread: no pool to start, and its expression engine is kept
+        // between sweeps (a library caller running many small studies).
+        todo.iter().for_each(work);
+    } else {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(jobs)
+            .thread_name(|i| format!("sweep-{i}"))
+            .build()
+            .map_err(|e| MasterError::Config(format!("cannot start {jobs} threads: {e}")))?;
+        pool.install(|| todo.par_iter().with_max_len(1).for_each(work));
+    }
     progress.finish();
     if let Some(e) = lock(&write_error).take() {
         return Err(e);

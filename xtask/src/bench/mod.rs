@@ -30,6 +30,7 @@ mod fmu;
 mod lunar;
 mod master;
 mod models;
+mod sweep;
 
 use std::fmt::Write as _;
 use std::time::{Duration, Instant};
@@ -85,6 +86,7 @@ pub fn registry() -> Registry {
     master::register(&mut reg);
     fmu::register(&mut reg);
     lunar::register(&mut reg);
+    sweep::register(&mut reg);
     reg
 }
 
