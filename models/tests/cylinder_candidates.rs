@@ -1,7 +1,11 @@
 //! Dissertation §3.3 design candidates on Earth and Mars terrains, all with the one candidate
 //! setting ([`CylinderConfig::candidate`]: cubic profile, dynamic ranges). Actuation from rest
-//! at t = 0 for 10 s (candidate 3: 15 s), as in the dissertation's simulations.
+//! at t = 0 for 10 s (candidate 3: 15 s), as in the dissertation's simulations. The figures the
+//! README gives are held at the precision it states them with ([`assert_stated`]).
 
+mod stated;
+
+use stated::assert_stated;
 use trrex_models::cylinder::{CylinderConfig, Outputs, Simulation};
 
 struct Run {
@@ -70,6 +74,13 @@ fn candidate2_cannot_keep_rolling_on_mars_sand() {
         .or(mars.end.slip_time)
         .expect("candidate 2 must fail on Mars");
     assert!(t_fail < 8.0, "failed only at {t_fail} s");
+    let t_slip = mars.end.slip_time.expect("it reaches the friction limit");
+    assert_stated(
+        "candidate 2 on Mars sand: friction limit at, s",
+        t_slip,
+        4.7,
+        1,
+    );
 }
 
 #[test]
@@ -80,5 +91,11 @@ fn candidate3_keeps_rolling_on_mars_sand() {
         (mars.mean_speed - 0.19).abs() < 0.04,
         "mean speed {} m/s",
         mars.mean_speed
+    );
+    assert_stated(
+        "candidate 3 on Mars sand: mean speed, m/s",
+        mars.mean_speed,
+        0.195,
+        3,
     );
 }

@@ -5,7 +5,13 @@
 //! The setting was chosen once by a sweep of open angle × range × opening angle over all five
 //! cases together (a wide region passes; the middle of it was taken); no physical parameter was
 //! tuned.
+//!
+//! The figures of the README's table are held at the precision it states them with
+//! ([`assert_stated`]).
 
+mod stated;
+
+use stated::assert_stated;
 use trrex_models::cylinder::{
     ControllerMode, CylinderConfig, Outputs, Simulation, PROTOTYPE_CONTROLLER, PROTOTYPE_OPENING,
 };
@@ -114,6 +120,7 @@ fn case1_leg_a_surface1_rolls_continuously() {
         "only {} rad",
         s.theta_off
     );
+    assert_stated("case 1: θ at 25 s, rad", s.theta_off, 40.0, 0);
 }
 
 #[test]
@@ -129,6 +136,8 @@ fn case2_leg_a_surface2_starts_then_stalls() {
         "it never gets going: θ = {}",
         s.theta_off
     );
+    assert_stated("case 2: stall latched at, s", t_stall, 12.5, 1);
+    assert_stated("case 2: θ reached, rad", s.theta_off, 1.0, 1);
 }
 
 #[test]
@@ -141,6 +150,7 @@ fn case3_leg_b_surface2_rolls_continuously() {
         "only {} rad",
         s.theta_off
     );
+    assert_stated("case 3: θ at 25 s, rad", s.theta_off, 37.0, 0);
 }
 
 #[test]
@@ -155,6 +165,7 @@ fn case4_leg_b_surface1_static_ranges_interfere_dynamic_ranges_do_not() {
         t_int > 10.0,
         "interference once the speed has built up, at {t_int} s"
     );
+    assert_stated("case 4: static ranges interfere at, s", t_int, 18.1, 1);
     let dy = prototype_case("B", "surface1", ControllerMode::DynamicRanges, 25.0, 28.0);
     report("case 4 dynamic", &dy);
     assert!(no_failure(&dy), "{dy:?}");
@@ -172,6 +183,7 @@ fn case5_leg_c_surface2_rolls_then_coasts_to_a_halt() {
     assert!(no_failure(&s), "{s:?}");
     assert!(s.theta_off > std::f64::consts::TAU);
     assert!(s.omega_end < 1e-3, "halted: {} rad/s", s.omega_end);
+    assert_stated("case 5: θ at 15 s, rad", s.theta_off, 18.0, 0);
 }
 
 #[test]
@@ -185,4 +197,10 @@ fn peak_speed_before_the_second_actuation_grows_a_b_c() {
         .collect();
     eprintln!("peak speed before the 2nd actuation on Surface 2 (°/s): A {:.1}, B {:.1}, C {:.1} (paper ~20, 50, 65)", peaks[0], peaks[1], peaks[2]);
     assert!(peaks[0] < peaks[1] && peaks[1] < peaks[2], "{peaks:?}");
+    for (leg, (peak, stated)) in ["A", "B", "C"]
+        .iter()
+        .zip(peaks.iter().zip([21.9, 55.8, 73.5]))
+    {
+        assert_stated(&format!("peak speed of leg {leg}, °/s"), *peak, stated, 1);
+    }
 }

@@ -28,6 +28,7 @@ fn energy_is_conserved_with_legs_held_open_and_no_losses() {
             worst = worst.max((sim.outputs().energy - e0).abs());
         }
         let ke = 0.5 * 30.0 * (2.5f64 * 0.39).powi(2); // scale of the kinetic energy
+        eprintln!("leg {leg}: energy drift {worst:.1e} J of {e0:.0} J over 10 s");
         assert!(worst < 1e-7 * ke, "leg {leg}: energy drift {worst} J");
         // the open legs make the motion non-uniform: this is not a trivial constant-speed roll
         assert!(sim.outputs().omega != 2.5);

@@ -47,7 +47,7 @@ fn compare(
 }
 
 #[test]
-fn actuated_run_agrees_with_the_no_slip_model_within_a_milliradian() {
+fn actuated_run_agrees_with_the_no_slip_model() {
     // Leg design B on Surface 2 (carpet); a leg schedule recorded on the no-slip model with the
     // paper's open/close-angle rule, then replayed open-loop to both models: 8 s of actuation,
     // then coasting to 10 s.
@@ -72,7 +72,18 @@ fn actuated_run_agrees_with_the_no_slip_model_within_a_milliradian() {
         moves.list.len()
     );
     assert!(th.abs() > 1.0, "the run must actually roll (θ = {th})");
-    assert!(d_th < 1e-3, "chassis angle differs by {d_th} rad");
+    // The README states "within 3e-4 rad" (2.6e-4 observed). The relaxed contact is compliant
+    // (δ_c = 10 µm under the weight) and its friction creeps (tanh), so the speeds differ by a
+    // few mrad/s and the normal force carries the penalty contact's ringing at each leg
+    // actuation: bounded by 5 % of the weight.
+    assert!(d_th < 3e-4, "chassis angle differs by {d_th} rad");
+    assert!(d_om < 2.5e-3, "chassis rate differs by {d_om} rad/s");
+    let (g, s) = rover("B", "surface2");
+    let weight = g.total_mass() * s.g;
+    assert!(
+        d_fn < 0.05 * weight,
+        "normal force differs by {d_fn} N of {weight} N"
+    );
 }
 
 #[test]
@@ -83,7 +94,7 @@ fn coasting_with_closed_legs_agrees() {
         "coast A/surface1 3 s: theta end {th:.4}, max |dtheta| {d_th:.2e}, |domega| {d_om:.2e}"
     );
     assert!(th > 5.0);
-    assert!(d_th < 1e-3 && d_om < 1e-3, "dθ {d_th}, dω {d_om}");
+    assert!(d_th < 1e-4 && d_om < 5e-5, "dθ {d_th}, dω {d_om}");
 }
 
 #[test]

@@ -1,8 +1,6 @@
 //! The cylindrical (planar) TRREx prototype — SPEC §1, paper §2-4, dissertation ch. 3.
 //!
-//! CONTRACT (fixed by the lead; the FMU crate codes against [`Simulation`], [`CylinderConfig`] and
-//! [`Outputs`] — extend them freely, but do not rename or remove what is here without telling the
-//! FMU owner):
+//! The interface the FMU crate (and any other driver) codes against:
 //!
 //! - [`CylinderConfig`]: everything that defines a run (rover, surface, actuator, controller,
 //!   formulation, initial state). `serde` + `validate()` naming the offending field.

@@ -22,7 +22,8 @@
 //! Chassis hinge point `H_Bj = r_B + R(θ) h_j`; leg hinge point `H_Cj = r_Cj − R(θ_j') d_j` with
 //! `d_j` the closed-leg hinge→CoM arm of the geometry module and `θ_j' = φ_j − φ_j0` (a closed
 //! leg at rest has `θ_j' = θ`, so `H_Cj = H_Bj`). The opening angle of the relaxed leg is
-//! `γ_j = σ(φ_j − θ − φ_j0)` (σ = −1 for the prototype: opening is a negative turn), its rate
+//! `γ_j = σ(φ_j − θ − φ_j0)` (σ = +1 for the prototype, [`Geometry::sigma`]: its legs open with a
+//! positive turn; the mirror image has σ = −1), its rate
 //! `γ̇_j = σ(φ̇_j − θ̇)`. Each hinge is a zero-length linear spring-damper between `H_Bj` and
 //! `H_Cj` and a torsional spring-damper with the commanded angle as rest angle,
 //! `τ_j = k_t(γ_cmd − γ_j) + c_t(γ̇_cmd − γ̇_j)`; the leg gets `+στ_j`, the chassis `−στ_j`.

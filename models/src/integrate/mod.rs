@@ -1,7 +1,6 @@
 //! ODE integrators.
 //!
-//! CONTRACT (fixed by the lead; the integrator helper fills in the bodies, the model helpers code
-//! against these signatures — change them only together):
+//! The interface the models code against (change a signature only together with its users):
 //!
 //! - [`OdeSystem`]: `dy/dt = f(t, y)` on a fixed-size state `SVector<f64, N>`.
 //! - [`EventFunctions`]: zero-crossing functions `g_i(t, y)` with a crossing direction each, as
