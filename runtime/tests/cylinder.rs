@@ -48,7 +48,7 @@ const OUTPUTS: [&str; 13] = [
 
 #[test]
 fn interface_matches_the_spec() {
-    let Some(path) = cylinder_fmu() else { return };
+    let path = cylinder_fmu();
     let fmu = Fmu::open(&path).unwrap();
     let md = fmu.model_description();
     assert_eq!(md.co_simulation.model_identifier, "trrex_cylinder");
@@ -101,7 +101,7 @@ fn run_cylinder(fmu: &Fmu, names: &[&str]) -> Recording {
 
 #[test]
 fn actuated_run_gives_finite_physical_outputs() {
-    let Some(path) = cylinder_fmu() else { return };
+    let path = cylinder_fmu();
     let fmu = Fmu::open(&path).unwrap();
     let rec = run_cylinder(&fmu, &["cyl"]);
     assert_eq!(rec.time.len(), 101);
@@ -114,15 +114,31 @@ fn actuated_run_gives_finite_physical_outputs() {
             c.name
         );
     }
-    // Leg 1 commanded open: its angle moves away from closed.
-    assert!(col("leg[1].gamma").last().unwrap().abs() > 1e-3);
-    // The rover stands on the ground: normal force of the order of its weight.
-    assert!(col("F_N").iter().any(|f| f.abs() > 10.0));
+    // Leg 1 commanded open to 1 rad: it opens (γ ≥ 0 opens a leg) and reaches the command.
+    let gamma1 = *col("leg[1].gamma").last().unwrap();
+    assert!(
+        (gamma1 - 1.0).abs() < 1e-3,
+        "leg 1 at {gamma1} rad, commanded 1 rad"
+    );
+    // The rover stands on the ground: the normal force pushes up (F_N > 0) and stays near the
+    // weight while one leg opens and the rover rocks.
+    let md = fmu.model_description();
+    let start = |n: &str| match md.variable(n).and_then(|v| v.start.clone()) {
+        Some(trrex::fmi::model_description::Value::Real(x)) => x,
+        other => panic!("no Real start value for {n}: {other:?}"),
+    };
+    let weight = (start("M") + 4.0 * start("mL")) * start("g");
+    for f in col("F_N") {
+        assert!(
+            *f > 0.5 * weight && *f < 1.5 * weight,
+            "F_N = {f} N, weight {weight} N"
+        );
+    }
 }
 
 #[test]
 fn two_instances_are_independent_and_identical() {
-    let Some(path) = cylinder_fmu() else { return };
+    let path = cylinder_fmu();
     let fmu = Fmu::open(&path).unwrap();
     let rec = run_cylinder(&fmu, &["a", "b"]);
     let half = rec.columns.len() / 2;
@@ -142,7 +158,7 @@ fn two_instances_are_independent_and_identical() {
 
 #[test]
 fn edited_guid_is_refused() {
-    let Some(path) = cylinder_fmu() else { return };
+    let path = cylinder_fmu();
     let dir = tempfile::tempdir().unwrap();
     let mut zip = zip::ZipArchive::new(std::fs::File::open(&path).unwrap()).unwrap();
     let mut entries = Vec::new();

@@ -1,5 +1,6 @@
-//! Helpers shared by the end-to-end tests: locating the workspace, the packaged FMUs and the
-//! `trrex` binary (building what is missing), running `trrex` and reading its CSV results.
+//! Helpers shared by the end-to-end tests (and the runtime's tests): locating the workspace,
+//! the packaged FMUs and the `trrex` binary (building what is missing or stale), running
+//! `trrex` and reading its CSV results.
 //!
 //! Nested cargo runs use their own target directory (`target/e2e-nested`): a cargo inside a
 //! test must not wait for the lock the outer `cargo test` holds on the main one.
@@ -31,23 +32,62 @@ fn nested_target() -> PathBuf {
 /// Serialises the builds tests may trigger (tests in one binary run on parallel threads).
 static BUILD: Mutex<()> = Mutex::new(());
 
-/// `target/fmu/trrex_cylinder.fmu`, packaged by `cargo xtask fmu` if it is missing.
+/// What every packaged FMU is built from besides its own crate: the physics, the export layer,
+/// the packaging code and the lock file (relative to the workspace root).
+const FMU_SOURCES: [&str; 6] = [
+    "models/src",
+    "models/params",
+    "models/Cargo.toml",
+    "fmu/fmi2",
+    "xtask/src/fmu.rs",
+    "Cargo.lock",
+];
+
+/// `target/fmu/trrex_cylinder.fmu`, fresh (see [`packaged_fmu`]).
 pub fn cylinder_fmu() -> PathBuf {
-    let fmu = target().join("fmu").join("trrex_cylinder.fmu");
+    packaged_fmu("trrex_cylinder", "fmu/cylinder")
+}
+
+/// `target/fmu/<model_identifier>.fmu`, packaged by `cargo xtask fmu --only <model_identifier>`
+/// when it is missing or older than its sources ([`FMU_SOURCES`] and the FMU crate at
+/// `crate_dir`, tests excluded), so a plain `cargo test` never tests a stale binary. Packaging
+/// that fails, or leaves no fresh FMU behind, fails the test: a test that cannot run its FMU
+/// never passes.
+pub fn packaged_fmu(model_identifier: &str, crate_dir: &str) -> PathBuf {
+    let fmu = target().join("fmu").join(format!("{model_identifier}.fmu"));
     let _guard = BUILD.lock().unwrap_or_else(|e| e.into_inner());
-    if !fmu.exists() {
-        let status = cargo()
-            .args(["run", "--release", "-p", "xtask", "--", "fmu"])
-            .env("CARGO_TARGET_DIR", nested_target())
-            .status()
-            .expect("cannot start cargo to package the FMU");
-        assert!(status.success(), "cargo xtask fmu failed: {status}");
-        assert!(
-            fmu.exists(),
-            "cargo xtask fmu did not write {}",
-            fmu.display()
-        );
+    let sources = || {
+        FMU_SOURCES
+            .iter()
+            .chain([&crate_dir])
+            .map(|p| newest_mtime(&root().join(p)))
+            .max()
+            .unwrap_or(SystemTime::UNIX_EPOCH)
+    };
+    let packaged = || std::fs::metadata(&fmu).and_then(|m| m.modified()).ok();
+    if packaged().is_some_and(|t| t >= sources()) {
+        return fmu;
     }
+    eprintln!(
+        "{} is missing or older than its sources: packaging it (cargo xtask fmu --only \
+         {model_identifier})",
+        fmu.display()
+    );
+    let status = cargo()
+        .args(["run", "--release", "-p", "xtask", "--", "fmu", "--only"])
+        .arg(model_identifier)
+        .env("CARGO_TARGET_DIR", nested_target())
+        .status()
+        .expect("cannot start cargo to package the FMU");
+    assert!(
+        status.success(),
+        "cargo xtask fmu --only {model_identifier} failed: {status}"
+    );
+    assert!(
+        packaged().is_some_and(|t| t >= sources()),
+        "cargo xtask fmu did not leave a fresh {}",
+        fmu.display()
+    );
     fmu
 }
 
@@ -57,34 +97,47 @@ fn cargo() -> Command {
     c
 }
 
-/// Newest modification time of the files under `dir` (recursively).
-fn newest_mtime(dir: &Path) -> SystemTime {
-    let mut newest = SystemTime::UNIX_EPOCH;
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return newest;
+/// Newest modification time of `path`, or of the files under it (recursively, skipping
+/// `tests` folders: tests are not part of what is packaged).
+fn newest_mtime(path: &Path) -> SystemTime {
+    let own = std::fs::metadata(path)
+        .and_then(|m| m.modified())
+        .unwrap_or(SystemTime::UNIX_EPOCH);
+    let Ok(entries) = std::fs::read_dir(path) else {
+        return own;
     };
+    let mut newest = SystemTime::UNIX_EPOCH;
     for e in entries.flatten() {
         let p = e.path();
-        let t = if p.is_dir() {
-            newest_mtime(&p)
-        } else {
-            e.metadata()
-                .and_then(|m| m.modified())
-                .unwrap_or(SystemTime::UNIX_EPOCH)
-        };
-        newest = newest.max(t);
+        if p.is_dir() && p.file_name().is_some_and(|n| n == "tests") {
+            continue;
+        }
+        newest = newest.max(newest_mtime(&p));
     }
     newest
 }
 
+/// What the `trrex` binary is built from.
+const TRREX_SOURCES: [&str; 4] = [
+    "runtime/src",
+    "runtime/Cargo.toml",
+    "fmu/fmi2",
+    "Cargo.lock",
+];
+
 fn fresh(bin: &Path) -> bool {
     let built = std::fs::metadata(bin).and_then(|m| m.modified());
-    built.is_ok_and(|t| t >= newest_mtime(&root().join("runtime").join("src")))
+    let sources = TRREX_SOURCES
+        .iter()
+        .map(|p| newest_mtime(&root().join(p)))
+        .max()
+        .unwrap_or(SystemTime::UNIX_EPOCH);
+    built.is_ok_and(|t| t >= sources)
 }
 
 /// The `trrex` binary: `$TRREX_BIN`, else the one cargo built next to this test (same
-/// profile) if it is newer than the runtime's sources, else one built in release into the
-/// nested target directory.
+/// profile) if it is newer than its sources ([`TRREX_SOURCES`]), else one built in release
+/// into the nested target directory.
 pub fn trrex_bin() -> PathBuf {
     if let Some(p) = std::env::var_os("TRREX_BIN") {
         return PathBuf::from(p);

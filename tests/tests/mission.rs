@@ -84,10 +84,26 @@ fn scripted_dynamic_ranges_roll_without_interference_then_coast() {
         "speeds up while coasting"
     );
     assert!(x[at(25.0)] > x[at(16.0)] + 1.0, "coasted less than 1 m");
-    // Rolling without slip: x = Rw·θ (the FMU's Rw).
-    let theta = t.col("theta");
-    let k = at(25.0);
-    assert!((x[k] - 0.3937 * theta[k]).abs() < 1e-6 * x[k].abs().max(1.0));
+    // Coasting with every leg closed, only rolling resistance acts, at a constant magnitude
+    // (C_rr |F_N|, saturated tanh at these speeds): the speed falls linearly in time. (Not
+    // x = Rw·θ, which the no-slip model defines x by; slip is checked by the flags above.)
+    let (time16, omega16) = (rows_from(&t, "time", 16.0), rows_from(&t, "omega", 16.0));
+    let (t0, w0) = (time16[0], omega16[0]);
+    let (t1, w1) = (*time16.last().unwrap(), *omega16.last().unwrap());
+    let decel = (w0 - w1) / (t1 - t0);
+    assert!(
+        decel > 0.0,
+        "coasting does not slow down: {w0} -> {w1} rad/s"
+    );
+    let worst = time16
+        .iter()
+        .zip(&omega16)
+        .map(|(ti, wi)| (wi - (w0 - decel * (ti - t0))).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        worst < 1e-6 * w0,
+        "coast-down is not linear in time: {worst} rad/s off the line of {decel} rad/s²"
+    );
 }
 
 #[test]

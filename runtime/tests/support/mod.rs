@@ -1,5 +1,5 @@
 //! Test helpers: build small FMUs from C with gcc, zip arbitrary (also malicious) archives,
-//! and find (or build) the project's cylinder FMU.
+//! and find (or package, when stale) the project's cylinder FMU.
 #![allow(dead_code)]
 
 use std::io::Write;
@@ -85,35 +85,8 @@ pub fn workspace_root() -> PathBuf {
         .to_path_buf()
 }
 
-/// Serialises the nested packaging build between the tests of one binary.
-static BUILD: std::sync::Mutex<()> = std::sync::Mutex::new(());
-
-/// `target/fmu/trrex_cylinder.fmu`, packaged first (`cargo run --release -p xtask -- fmu`,
-/// with its own target dir so the nested cargo cannot deadlock on ours) when it is missing.
-/// If packaging fails: a panic under CI (`cargo xtask test` packages before testing, so
-/// there it is never missing), else `None` after a loud message.
-pub fn cylinder_fmu() -> Option<PathBuf> {
-    let root = workspace_root();
-    let fmu = root.join("target/fmu/trrex_cylinder.fmu");
-    let _guard = BUILD.lock().unwrap_or_else(|e| e.into_inner());
-    if fmu.is_file() {
-        return Some(fmu);
-    }
-    let status = Command::new(env!("CARGO"))
-        .args(["run", "--release", "--quiet", "-p", "xtask", "--", "fmu"])
-        .current_dir(&root)
-        .env("CARGO_TARGET_DIR", root.join("target/e2e-nested"))
-        .status();
-    if fmu.is_file() {
-        return Some(fmu);
-    }
-    let msg = format!(
-        "cylinder FMU missing and `cargo xtask fmu` did not produce it ({status:?}): {}",
-        fmu.display()
-    );
-    if std::env::var_os("CI").is_some() {
-        panic!("{msg}");
-    }
-    eprintln!("\n*** SKIPPING cylinder-FMU checks: {msg} ***\n");
-    None
+/// `target/fmu/trrex_cylinder.fmu`, packaged first when it is missing or older than its
+/// sources; a packaging failure fails the test (the e2e crate's helper, shared).
+pub fn cylinder_fmu() -> PathBuf {
+    trrex_e2e::cylinder_fmu()
 }
