@@ -114,19 +114,20 @@ fn actuated_run_gives_finite_physical_outputs() {
             c.name
         );
     }
-    // Leg 1 commanded open to 1 rad: it opens (γ ≥ 0 opens a leg) and reaches the command.
-    let gamma1 = *col("leg[1].gamma").last().unwrap();
-    assert!(
-        (gamma1 - 1.0).abs() < 1e-3,
-        "leg 1 at {gamma1} rad, commanded 1 rad"
-    );
-    // The rover stands on the ground: the normal force pushes up (F_N > 0) and stays near the
-    // weight while one leg opens and the rover rocks.
     let md = fmu.model_description();
     let start = |n: &str| match md.variable(n).and_then(|v| v.start.clone()) {
         Some(trrex::fmi::model_description::Value::Real(x)) => x,
         other => panic!("no Real start value for {n}: {other:?}"),
     };
+    // Leg 1 commanded open (cmd 1): it opens (γ ≥ 0 opens a leg) to the opening angle.
+    let gamma1 = *col("leg[1].gamma").last().unwrap();
+    let opening = start("opening_angle");
+    assert!(
+        (gamma1 - opening).abs() < 1e-6,
+        "leg 1 at {gamma1} rad, commanded open to {opening} rad"
+    );
+    // The rover stands on the ground: the normal force pushes up (F_N > 0) and stays near the
+    // weight while one leg opens and the rover rocks.
     let weight = (start("M") + 4.0 * start("mL")) * start("g");
     for f in col("F_N") {
         assert!(

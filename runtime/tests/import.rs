@@ -324,3 +324,43 @@ fn missing_or_bad_binary() {
     let e = open_err(&p);
     assert!(e.contains("cannot load FMU binary"), "{e}");
 }
+
+#[test]
+fn an_fmu_instantiable_once_per_process_gets_one_instance_at_a_time() {
+    let dir = tempfile::tempdir().unwrap();
+    let so = build_integrator_so(dir.path(), &[]);
+    let xml = INTEGRATOR_XML.replace(
+        "<CoSimulation modelIdentifier=\"integrator\"",
+        "<CoSimulation modelIdentifier=\"integrator\" canBeInstantiatedOnlyOncePerProcess=\"true\"",
+    );
+    let path = fmu_with(dir.path(), "once.fmu", &integrator_entries(&so, &xml));
+    let fmu = Fmu::open(&path).unwrap();
+    assert!(
+        fmu.model_description()
+            .co_simulation
+            .can_be_instantiated_only_once_per_process
+    );
+    let first = Instance::instantiate(&fmu, "first", false).unwrap();
+    // A second extraction of the same FMU is the same FMU (same GUID).
+    let again = Fmu::open(&path).unwrap();
+    for f in [&fmu, &again] {
+        let e = Instance::instantiate(f, "second", false)
+            .err()
+            .expect("a second instance in the same process");
+        let e = e.to_string();
+        assert!(
+            e.contains("canBeInstantiatedOnlyOncePerProcess") && e.contains("'first'"),
+            "{e}"
+        );
+    }
+    drop(first);
+    let second = Instance::instantiate(&again, "second", false).expect("the first is gone");
+    drop(second);
+    // Without the flag, any number of instances.
+    let plain = Fmu::open(&integrator_fmu(dir.path())).unwrap();
+    let (a, b) = (
+        Instance::instantiate(&plain, "a", false).unwrap(),
+        Instance::instantiate(&plain, "b", false).unwrap(),
+    );
+    drop((a, b));
+}

@@ -2,6 +2,12 @@
 //! (the packaged .so is tested by `cargo xtask conformance`): parameters and precedence,
 //! bad values, rolling, FMU state and reset bit-identical, threads, equality with driving
 //! `Simulation` directly.
+//!
+//! Every `unsafe` block calls the FMU's C functions under the FMI 2.0 contract: handles from
+//! `fmi2Instantiate`/`fmi2GetFMUstate`, pointers to locals that outlive the call, sizes that
+//! match.
+
+#![deny(clippy::undocumented_unsafe_blocks)]
 
 use std::ffi::{CStr, CString};
 use std::ptr::null_mut;
@@ -22,6 +28,7 @@ fn resources_uri() -> CString {
 fn instantiate(log: &Log) -> fmi2Component {
     let cb = log.callbacks();
     let guid = CString::new(guid()).unwrap();
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     let c = unsafe {
         fmi2Instantiate(
             c"cyl".as_ptr(),
@@ -39,25 +46,30 @@ fn instantiate(log: &Log) -> fmi2Component {
 
 fn real(c: fmi2Component, r: u32) -> f64 {
     let mut v = f64::NAN;
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     assert_eq!(unsafe { fmi2GetReal(c, &r, 1, &mut v) }, Fmi2Status::OK);
     v
 }
 
 fn set_real(c: fmi2Component, r: u32, v: f64) -> Fmi2Status {
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe { fmi2SetReal(c, &r, 1, &v) }
 }
 
 fn set_int(c: fmi2Component, r: u32, v: i32) -> Fmi2Status {
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe { fmi2SetInteger(c, &r, 1, &v) }
 }
 
 fn boolean(c: fmi2Component, r: u32) -> bool {
     let mut v = FMI2_FALSE;
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     assert_eq!(unsafe { fmi2GetBoolean(c, &r, 1, &mut v) }, Fmi2Status::OK);
     v != FMI2_FALSE
 }
 
 fn init(c: fmi2Component, stop: f64) {
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe {
         assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 1, stop), Fmi2Status::OK);
         assert_eq!(fmi2EnterInitializationMode(c), Fmi2Status::OK);
@@ -68,12 +80,14 @@ fn init(c: fmi2Component, stop: f64) {
 /// Steps `n` × `h` from `t0` with the controller actuating; returns (θ, ω, γ1) bit patterns.
 fn roll(c: fmi2Component, t0: f64, n: usize, h: f64) -> Vec<[u64; 3]> {
     assert_eq!(
+        // SAFETY: the FMI 2.0 contract (see the module docs).
         unsafe { fmi2SetBoolean(c, &vr::ACTUATE, 1, &FMI2_TRUE) },
         Fmi2Status::OK
     );
     let mut t = t0;
     (0..n)
         .map(|_| {
+            // SAFETY: the FMI 2.0 contract (see the module docs).
             assert_eq!(unsafe { fmi2DoStep(c, t, h, 0) }, Fmi2Status::OK);
             t += h;
             [
@@ -110,6 +124,7 @@ fn model_description_matches_the_table() {
 fn parameter_set_and_explicit_values_follow_the_documented_precedence() {
     let log = Log::default();
     let c = instantiate(&log);
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe {
         assert_eq!(set_real(c, vr::ML, 1.5), Fmi2Status::OK);
         let set = CString::new("prototype_b.toml,surface2.toml").unwrap();
@@ -145,6 +160,7 @@ fn parameter_set_and_explicit_values_follow_the_documented_precedence() {
 fn bad_values_are_refused_with_the_variable_named() {
     let log = Log::default();
     let c = instantiate(&log);
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe {
         assert_eq!(set_real(c, vr::LEG_CMD, f64::NAN), Fmi2Status::ERROR);
         assert!(log.last_error().contains("`leg[1].cmd` = NaN"));
@@ -194,6 +210,7 @@ fn actuated_rolling_moves_the_rover_without_slip() {
     assert!(!boolean(c, vr::SLIPPING));
     assert!(real(c, vr::F_N) > 0.0);
     let mut evals = 0;
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe {
         assert_eq!(
             fmi2GetInteger(c, &vr::RHS_EVALUATIONS, 1, &mut evals),
@@ -210,6 +227,7 @@ fn fmu_state_and_serialization_continue_bit_for_bit() {
     let c = instantiate(&log);
     init(c, 10.0);
     roll(c, 0.0, 100, 0.01);
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe {
         let mut state: fmi2FMUstate = null_mut();
         assert_eq!(fmi2GetFMUstate(c, &mut state), Fmi2Status::OK);
@@ -249,9 +267,11 @@ fn reset_gives_a_bit_identical_second_run() {
     let c = instantiate(&log);
     init(c, 10.0);
     let first = roll(c, 0.0, 150, 0.01);
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe { assert_eq!(fmi2Reset(c), Fmi2Status::OK) };
     init(c, 10.0);
     assert_eq!(roll(c, 0.0, 150, 0.01), first);
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe { fmi2FreeInstance(c) };
 }
 
@@ -265,6 +285,7 @@ fn two_instances_on_two_threads_agree() {
                     let c = instantiate(&log);
                     init(c, 10.0);
                     let r = roll(c, 0.0, 150, 0.01);
+                    // SAFETY: the FMI 2.0 contract (see the module docs).
                     unsafe { fmi2FreeInstance(c) };
                     r
                 })
@@ -281,6 +302,7 @@ fn the_fmu_adds_nothing_to_the_physics() {
     let c = instantiate(&log);
     init(c, 10.0);
     let via_fmu = roll(c, 0.0, 120, 0.01);
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe { fmi2FreeInstance(c) };
 
     let p = params::Params::defaults();
@@ -306,6 +328,7 @@ fn leg_commands_drive_the_legs_in_input_mode() {
     assert_eq!(set_real(c, vr::LEG_CMD + 1, 1.0), Fmi2Status::OK);
     let mut t = 0.0;
     for _ in 0..100 {
+        // SAFETY: the FMI 2.0 contract (see the module docs).
         assert_eq!(unsafe { fmi2DoStep(c, t, 0.01, 1) }, Fmi2Status::OK);
         t += 0.01;
     }
@@ -317,6 +340,7 @@ fn leg_commands_drive_the_legs_in_input_mode() {
     );
     // The piston linkage's inverse (acos) leaves a closed leg at ~1e-16 rad.
     assert!(real(c, vr::LEG_GAMMA).abs() < 1e-12, "leg 1 stays closed");
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe { fmi2FreeInstance(c) };
 }
 
@@ -324,6 +348,7 @@ fn leg_commands_drive_the_legs_in_input_mode() {
 fn start_values_in_the_table_are_what_an_instance_starts_from() {
     let log = Log::default();
     let c = instantiate(&log);
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe { assert_eq!(fmi2EnterInitializationMode(c), Fmi2Status::OK) };
     for v in variables::table() {
         match v.start {
@@ -331,6 +356,7 @@ fn start_values_in_the_table_are_what_an_instance_starts_from() {
             trrex_fmi2::Start::Integer(s) => {
                 let mut n = 0;
                 assert_eq!(
+                    // SAFETY: the FMI 2.0 contract (see the module docs).
                     unsafe { fmi2GetInteger(c, &v.vr, 1, &mut n) },
                     Fmi2Status::OK
                 );
@@ -340,6 +366,7 @@ fn start_values_in_the_table_are_what_an_instance_starts_from() {
             _ => {}
         }
     }
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe { fmi2FreeInstance(c) };
 }
 
@@ -354,6 +381,7 @@ fn cubic_profile_and_relaxed_formulation_run_through_the_fmu() {
     assert_eq!(set_real(c, vr::LEG_CMD, 1.0), Fmi2Status::OK);
     let mut t = 0.0;
     for _ in 0..20 {
+        // SAFETY: the FMI 2.0 contract (see the module docs).
         assert_eq!(unsafe { fmi2DoStep(c, t, 0.01, 1) }, Fmi2Status::OK);
         t += 0.01;
     }
@@ -364,6 +392,7 @@ fn cubic_profile_and_relaxed_formulation_run_through_the_fmu() {
         "{}",
         real(c, vr::LEG_GAMMA)
     );
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe { fmi2FreeInstance(c) };
 
     // The constraint-relaxation formulation through the FMU tracks the no-slip one on the
@@ -374,6 +403,7 @@ fn cubic_profile_and_relaxed_formulation_run_through_the_fmu() {
         init(c, 10.0);
         let r = roll(c, 0.0, 200, 0.01);
         let f_n = real(c, vr::F_N);
+        // SAFETY: the FMI 2.0 contract (see the module docs).
         unsafe { fmi2FreeInstance(c) };
         (r, f_n)
     };
@@ -401,6 +431,7 @@ fn a_stall_is_reported_as_output_and_logged_as_an_event() {
     let log = Log::default();
     let c = instantiate(&log);
     let set = CString::new("surface2.toml").unwrap();
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe {
         assert_eq!(
             fmi2SetString(c, &vr::PARAMETER_SET, 1, &set.as_ptr()),
@@ -414,10 +445,12 @@ fn a_stall_is_reported_as_output_and_logged_as_an_event() {
     init(c, 30.0);
     let mut t = 0.0;
     assert_eq!(
+        // SAFETY: the FMI 2.0 contract (see the module docs).
         unsafe { fmi2SetBoolean(c, &vr::ACTUATE, 1, &FMI2_TRUE) },
         Fmi2Status::OK
     );
     while t < 20.0 && !boolean(c, vr::STALLED) {
+        // SAFETY: the FMI 2.0 contract (see the module docs).
         assert_eq!(unsafe { fmi2DoStep(c, t, 0.05, 1) }, Fmi2Status::OK);
         t += 0.05;
     }
@@ -431,5 +464,6 @@ fn a_stall_is_reported_as_output_and_logged_as_an_event() {
         .filter(|(_, _, m)| m.starts_with("stall:"))
         .count();
     assert_eq!(stalls, 1, "reported once: {:?}", log.entries());
+    // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe { fmi2FreeInstance(c) };
 }

@@ -18,6 +18,13 @@
 //! `componentEnvironment`): warnings and errors are printed to stderr, the last messages are
 //! kept to explain a failing call.
 //!
+//! # One instance per process
+//! An FMU declaring `canBeInstantiatedOnlyOncePerProcess="true"` (global state in its binary)
+//! gets at most one live instance per process: a second `instantiate` while the first exists
+//! is refused with an error naming both, before the FMU is called (FMI 2.0 §4.3.1: such FMUs
+//! must be instantiated in different processes). The key is the FMU's GUID, so copies of the
+//! same FMU extracted twice count as one.
+//!
 //! # Status handling
 //! `fmi2OK`/`fmi2Warning` are success. `fmi2Discard` from `fmi2DoStep` is an outcome
 //! ([`StepOutcome::Discarded`], with `fmi2LastSuccessfulTime` and `fmi2Terminated` asked as
@@ -193,6 +200,45 @@ pub enum StepOutcome {
     },
 }
 
+/// GUIDs of the FMUs declaring `canBeInstantiatedOnlyOncePerProcess` that have a live instance
+/// in this process, with that instance's name.
+static ONLY_ONCE_LIVE: Mutex<Vec<(String, String)>> = Mutex::new(Vec::new());
+
+/// A claim on the one instance an FMU allows per process; released on drop.
+struct OnlyOnceClaim {
+    guid: String,
+}
+
+impl OnlyOnceClaim {
+    /// Claims `fmu`'s one instance for `name`, if the FMU restricts itself to one.
+    fn take(fmu: &Fmu, name: &str) -> Result<Option<Self>, FmuError> {
+        let md = fmu.model_description();
+        if !md.co_simulation.can_be_instantiated_only_once_per_process {
+            return Ok(None);
+        }
+        let mut live = ONLY_ONCE_LIVE.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some((_, other)) = live.iter().find(|(g, _)| *g == md.guid) {
+            return Err(FmuError::Usage(format!(
+                "FMU '{}' declares canBeInstantiatedOnlyOncePerProcess=\"true\": instance '{name}' \
+                 cannot be created while '{other}' exists in this process (run it in another \
+                 process)",
+                md.model_name
+            )));
+        }
+        live.push((md.guid.clone(), name.to_string()));
+        Ok(Some(Self {
+            guid: md.guid.clone(),
+        }))
+    }
+}
+
+impl Drop for OnlyOnceClaim {
+    fn drop(&mut self) {
+        let mut live = ONLY_ONCE_LIVE.lock().unwrap_or_else(|p| p.into_inner());
+        live.retain(|(g, _)| *g != self.guid);
+    }
+}
+
 /// One co-simulation instance of an [`Fmu`].
 pub struct Instance {
     fmu: Fmu,
@@ -203,6 +249,9 @@ pub struct Instance {
     // Boxed so its address stays fixed while the FMU may hold it (componentEnvironment).
     log: Box<LogEnv<LogSink>>,
     _c_strings: [CString; 3],
+    /// Held while the instance lives, for FMUs allowing one instance per process. Declared
+    /// last: released after `Drop::drop` has freed the instance.
+    _only_once: Option<OnlyOnceClaim>,
 }
 
 // SAFETY: an FMI 2.0 instance may be used from any thread as long as calls are not
@@ -213,6 +262,7 @@ impl Instance {
     /// `fmi2Instantiate(name, fmi2CoSimulation, guid, resources URI, callbacks, visible = 0,
     /// loggingOn)`. With `verbose`, `fmi2OK` log messages are printed too.
     pub fn instantiate(fmu: &Fmu, name: &str, verbose: bool) -> Result<Self, FmuError> {
+        let only_once = OnlyOnceClaim::take(fmu, name)?;
         let md = fmu.model_description();
         let c = |s: &str, what: &str| {
             CString::new(s).map_err(|_| FmuError::Usage(format!("{what} contains a NUL byte")))
@@ -260,6 +310,7 @@ impl Instance {
             saved_state: ptr::null_mut(),
             log,
             _c_strings: strings,
+            _only_once: only_once,
         })
     }
 

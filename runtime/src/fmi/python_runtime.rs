@@ -16,6 +16,15 @@
 //! `PYTHONPATH` before the runtime starts, so the FMU's Python code sees the same packages as
 //! `TRREX_PYTHON` would (the embedded runtime otherwise only knows the base installation).
 //!
+//! # Changing the environment
+//! `Py_Initialize` reads these variables from the process environment, and changing it while
+//! another thread reads it (`getenv` in any library) is a data race in the C library. So they
+//! are set once, and only while the process runs a single thread — as `trrex` does when it
+//! opens its FMUs, before the progress bar or the Ctrl-C handler start theirs. A program that
+//! opens a pythonfmu FMU from one of several threads and needs a variable changed gets an
+//! error naming the exact values to export before it starts (or to have it open the FMU
+//! before starting threads).
+//!
 //! The runtime is loaded once per process and never unloaded: `dlclose` of an initialised
 //! interpreter is unsafe (atexit handlers, threads), so its handle is leaked on purpose.
 
@@ -129,13 +138,28 @@ fn load_runtime() -> Result<PathBuf, String> {
             (config.candidates(), Some(config))
         }
     };
+    // Decided (and refused, if it must be) before anything is loaded.
+    let changes = config.as_ref().map(environment_changes).unwrap_or_default();
+    if !changes.is_empty() && !single_threaded() {
+        let assignments: Vec<String> = changes
+            .iter()
+            .map(|(k, v)| format!("{k}={}", v.to_string_lossy()))
+            .collect();
+        return Err(format!(
+            "the embedded Python needs {} in the environment, and the environment can only be \
+             changed while the process runs one thread: export these before starting, or open \
+             the FMU before starting other threads",
+            assignments.join(" ")
+        ));
+    }
     let mut tried = Vec::new();
     for lib in &candidates {
         match open_global(lib) {
             Ok(()) => {
-                if let Some(c) = &config {
-                    set_home(&c.home);
-                    extend_pythonpath(&c.venv_site_packages);
+                for (key, value) in &changes {
+                    // Checked above: no other thread exists that could read the environment
+                    // meanwhile, and this runs once (the caller's OnceLock).
+                    std::env::set_var(key, value);
                 }
                 return Ok(lib.clone());
             }
@@ -143,6 +167,19 @@ fn load_runtime() -> Result<PathBuf, String> {
         }
     }
     Err(format!("tried {}", tried.join("; ")))
+}
+
+/// Whether this process runs a single thread (Linux: `Threads:` of `/proc/self/status`);
+/// `false` when that cannot be told.
+fn single_threaded() -> bool {
+    let Ok(status) = std::fs::read_to_string("/proc/self/status") else {
+        return false;
+    };
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("Threads:"))
+        .and_then(|n| n.trim().parse::<usize>().ok())
+        == Some(1)
 }
 
 #[cfg(unix)]
@@ -247,34 +284,42 @@ impl InterpreterConfig {
     }
 }
 
-/// Points the embedded interpreter at the standard library of the installation its library
-/// came from (`PYTHONHOME=prefix:exec_prefix`), unless the user set `PYTHONHOME`: left alone,
-/// it derives its home from the first `python3` on `PATH`, which may be another installation
-/// (`No module named 'math'` at `fmi2Instantiate`).
-fn set_home((prefix, exec_prefix): &(String, String)) {
+/// The environment the embedded interpreter needs, as (variable, value) to set:
+///
+/// - `PYTHONHOME=prefix[:exec_prefix]` of the installation the library came from, unless the
+///   user set `PYTHONHOME`: left alone, the interpreter derives its home from the first
+///   `python3` on `PATH`, which may be another installation (`No module named 'math'` at
+///   `fmi2Instantiate`);
+/// - `PYTHONPATH` with the venv's site-packages appended, when the interpreter runs in one.
+fn environment_changes(config: &InterpreterConfig) -> Vec<(&'static str, std::ffi::OsString)> {
+    let mut out = Vec::new();
+    let (prefix, exec_prefix) = &config.home;
     if std::env::var_os("PYTHONHOME").is_none() && !prefix.is_empty() {
         let home = if exec_prefix.is_empty() || exec_prefix == prefix {
             prefix.clone()
         } else {
             format!("{prefix}:{exec_prefix}")
         };
-        std::env::set_var("PYTHONHOME", home);
+        out.push(("PYTHONHOME", home.into()));
     }
-}
-
-/// Appends the venv's site-packages to `PYTHONPATH` (read by `Py_Initialize`). Done while
-/// opening the FMU, before any instance starts the interpreter.
-fn extend_pythonpath(paths: &[String]) {
-    if paths.is_empty() {
-        return;
+    if !config.venv_site_packages.is_empty() {
+        let mut all: Vec<PathBuf> = std::env::var_os("PYTHONPATH")
+            .map(|p| std::env::split_paths(&p).collect())
+            .unwrap_or_default();
+        let missing: Vec<PathBuf> = config
+            .venv_site_packages
+            .iter()
+            .map(PathBuf::from)
+            .filter(|p| !all.contains(p))
+            .collect();
+        if !missing.is_empty() {
+            all.extend(missing);
+            if let Ok(joined) = std::env::join_paths(all) {
+                out.push(("PYTHONPATH", joined));
+            }
+        }
     }
-    let mut all: Vec<PathBuf> = std::env::var_os("PYTHONPATH")
-        .map(|p| std::env::split_paths(&p).collect())
-        .unwrap_or_default();
-    all.extend(paths.iter().map(PathBuf::from));
-    if let Ok(joined) = std::env::join_paths(all) {
-        std::env::set_var("PYTHONPATH", joined);
-    }
+    out
 }
 
 #[cfg(test)]
@@ -316,6 +361,27 @@ mod tests {
         // A static-only build offers nothing loadable.
         let s = InterpreterConfig::parse("/usr/lib\nlibpython3.11.a\n\n");
         assert!(s.candidates().is_empty());
+    }
+
+    #[test]
+    fn the_environment_is_changed_only_where_needed() {
+        let c = InterpreterConfig::parse(
+            "/opt/py/lib\nlibpython3.11.so\n\n/opt/py\n/opt/py\n/venv/site-packages\n",
+        );
+        let changes = environment_changes(&c);
+        let keys: Vec<&str> = changes.iter().map(|(k, _)| *k).collect();
+        // PYTHONHOME only when unset (the test environment may set it).
+        let want: &[&str] = if std::env::var_os("PYTHONHOME").is_none() {
+            &["PYTHONHOME", "PYTHONPATH"]
+        } else {
+            &["PYTHONPATH"]
+        };
+        assert_eq!(keys, want);
+        assert!(changes.iter().any(
+            |(k, v)| *k == "PYTHONPATH" && v.to_string_lossy().ends_with("/venv/site-packages")
+        ));
+        // The test harness runs tests on threads of their own: never single-threaded here.
+        assert!(!single_threaded());
     }
 
     #[test]

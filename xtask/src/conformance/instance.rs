@@ -299,19 +299,25 @@ pub fn logged_error(sink: &Sink) -> bool {
 }
 
 /// The stepping scenario every run-based check shares: defaults, then from `t_on` on every
-/// Boolean input true, Real inputs at their start value. For the cylinder: the built-in
-/// controller actuating the legs from `t_on`.
+/// Boolean input true, Real and Integer inputs at their start value (or, `moved`, at another
+/// legal value). For the cylinder: the built-in controller actuating the legs from `t_on`.
 #[derive(Clone, Copy, Debug)]
 pub struct Scenario {
     /// Communication step, s.
     pub h: f64,
     /// Time Boolean inputs switch on, s.
     pub t_on: f64,
+    /// Real and Integer inputs away from their start values ([`moved_value`]).
+    pub moved: bool,
 }
 
 impl Scenario {
     /// The default scenario: h = 10 ms, inputs on at 0.2 s.
-    pub const DEFAULT: Self = Self { h: 0.01, t_on: 0.2 };
+    pub const DEFAULT: Self = Self {
+        h: 0.01,
+        t_on: 0.2,
+        moved: false,
+    };
 
     /// Sets the inputs for communication point `k` (t = k·h).
     pub fn apply_inputs(&self, inst: &Instance, k: usize) -> anyhow::Result<()> {
@@ -325,6 +331,7 @@ impl Scenario {
             let value = match v.ty {
                 VarType::Boolean => f64::from(u8::from(t >= self.t_on)),
                 VarType::String => continue,
+                _ if self.moved => moved_value(v),
                 _ => v.start_f64().unwrap_or(0.0),
             };
             inst.ok(
@@ -345,6 +352,25 @@ impl Scenario {
             out.push(inst.output_bits()?);
         }
         Ok(out)
+    }
+}
+
+/// A legal value of a Real or Integer input other than its start value: half way to its max
+/// (or min), else one more.
+pub fn moved_value(v: &super::model::Variable) -> f64 {
+    let start = v.start_f64().unwrap_or(0.0);
+    let step = match (v.max, v.min) {
+        (Some(max), _) if max > start => 0.5 * (max - start),
+        (_, Some(min)) if min < start => -0.5 * (start - min),
+        _ => 1.0,
+    };
+    let x = start + step;
+    if v.ty == VarType::Integer {
+        // Round away from the start so the value moves, and stay within the bounds.
+        let n = if step > 0.0 { x.ceil() } else { x.floor() };
+        n.clamp(v.min.unwrap_or(f64::MIN), v.max.unwrap_or(f64::MAX))
+    } else {
+        x
     }
 }
 

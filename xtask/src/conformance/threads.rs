@@ -9,6 +9,7 @@ use std::process::Command;
 use anyhow::{ensure, Context};
 
 use super::instance::{compare_runs, fresh_run, output_names, Instance, Scenario};
+use super::model::VarType;
 use super::{api, Fmu, Report};
 
 /// Steps of the threaded runs.
@@ -26,9 +27,11 @@ fn parallel(fmu: &Fmu) -> anyhow::Result<String> {
     let names = output_names(&fmu.model);
     let sc = Scenario::DEFAULT;
     let alone = fresh_run(fmu, sc, N)?;
-    // A third instance with its inputs never switched on steps at the same time.
+    // A third instance, driven differently (Booleans never on, numbers away from their start
+    // values), steps at the same time.
     let quiet = Scenario {
         t_on: f64::INFINITY,
+        moved: true,
         ..sc
     };
     let (a, b, q) = std::thread::scope(|s| {
@@ -43,14 +46,25 @@ fn parallel(fmu: &Fmu) -> anyhow::Result<String> {
     let (a, b, q) = (a?, b?, q?);
     compare_runs(&a, &b, &names).context("thread A vs thread B")?;
     compare_runs(&alone, &a, &names).context("threads vs a run alone")?;
-    let differs = q != a;
+    // The third instance must show it was driven differently: outputs that ignore the inputs
+    // would make the independence above prove nothing (the same numbers from shared state).
+    let inputs = fmu
+        .model
+        .variables
+        .iter()
+        .filter(|v| v.causality == "input");
+    if inputs.clone().all(|v| v.ty == VarType::String) {
+        return Ok(format!(
+            "3 threads x {N} steps; no numeric input to drive a third instance differently"
+        ));
+    }
+    ensure!(
+        q != a,
+        "an instance driven differently (Booleans off, numbers moved) gave the same outputs as \
+         two driven alike over {N} steps: the inputs have no effect, or the instances share state"
+    );
     Ok(format!(
-        "3 threads x {N} steps; the differently driven instance {}",
-        if differs {
-            "differed as it should"
-        } else {
-            "matched (inputs have no effect?)"
-        }
+        "3 threads x {N} steps; the differently driven instance differed, as it should"
     ))
 }
 
