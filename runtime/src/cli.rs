@@ -1,5 +1,6 @@
 //! The `trrex` command line (clap derive), following FMPy's conventions where they exist:
-//! `trrex info <fmu>`, `trrex simulate <fmu> …`, `trrex run <script.rhai> --fmu <fmu> …`.
+//! `trrex info <fmu>`, `trrex simulate <fmu> …`, `trrex run <script.rhai> --fmu <fmu> …`,
+//! `trrex tracked <vehicle.toml> [--csv]` (a tracked vehicle's driving theory, from tracked.fmu).
 //!
 //! Errors end the process with one line `trrex: error: …` and exit code 1 (2 for usage
 //! errors, from clap); Ctrl-C stops the run at the next communication point, flushes the
@@ -73,6 +74,18 @@ pub enum Command {
     /// Run a parameter study (grid, zip, CSV or random cases, searches) in parallel, as
     /// shards, or as a Slurm array job; `trrex sweep merge` joins shard files.
     Sweep(crate::sweep::cli::SweepArgs),
+    /// Print a tracked vehicle's driving-theory table (limit angles, passability, Tables 1-3)
+    /// computed by tracked.fmu from a vehicle file.
+    Tracked {
+        /// The vehicle file (TOML), e.g. models/params/tracked/support_equipment.toml.
+        vehicle: PathBuf,
+        /// Write `quantity,value,unit` CSV rows to stdout instead of the table.
+        #[arg(long)]
+        csv: bool,
+        /// The tracked FMU [default: $TRREX_TRACKED_FMU, else target/fmu/tracked.fmu].
+        #[arg(long)]
+        fmu: Option<PathBuf>,
+    },
 }
 
 /// Options shared by `simulate` and `run`.
@@ -163,6 +176,17 @@ fn dispatch(cli: Cli) -> Result<i32, MasterError> {
             Ok(0)
         }
         Command::Sweep(args) => crate::sweep::cli::main(args),
+        Command::Tracked { vehicle, csv, fmu } => {
+            let fmu = fmu.unwrap_or_else(crate::tracked::default_fmu);
+            let rows = crate::tracked::report(&fmu, &vehicle)?;
+            if csv {
+                print!("{}", crate::tracked::csv(&rows));
+            } else {
+                let title = format!("Driving theory of {}", vehicle.display());
+                print!("{}", crate::tracked::table(&title, &rows));
+            }
+            Ok(0)
+        }
     }
 }
 

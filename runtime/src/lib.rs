@@ -12,3 +12,4 @@ pub mod results;
 pub mod script;
 pub mod sweep;
 pub mod trade;
+pub mod tracked;

@@ -52,6 +52,13 @@ pub const FMUS: &[FmuSpec] = &[
         xml_bin: "trrex_xml",
         resources: &["models/params/sphere"],
     },
+    FmuSpec {
+        package: "trrex-tracked-fmu",
+        model_identifier: "tracked",
+        library: "tracked",
+        xml_bin: "tracked_xml",
+        resources: &["models/params/tracked"],
+    },
 ];
 
 /// Options of `cargo xtask fmu`.

@@ -14,6 +14,9 @@
 //! - [`kinematics`] — RPY attitude, planar skid-steer kinematics, integrated pose.
 //! - [`drivetrain`] — the 14-DOF longitudinal model assembled from its energy functions;
 //!   [`modal`] its modes; [`response`] its time response to a drive-torque step on a grade.
+//! - [`track`], [`sim`] — the 3-D vehicle of `tracked.fmu`: track envelopes with contact balls,
+//!   shear-displacement (Janosi) traction, sprockets driven by speed or torque, on the
+//!   [`crate::terrain`] terrains and the [`crate::multibody`] free body.
 //!
 //! Units are SI throughout (angles in rad) except where a name says `_deg`.
 //!
@@ -42,6 +45,15 @@
 //! and checks that no single f reproduces all three. The paper's own simulation values
 //! (122.85, 287.69, 159.64/220.72 N m) lie 2.6-3.6 % below its theoretical ones.
 //!
+//! # Obstacles
+//! The step criterion of [`stability::max_step_height`] with the support base alone (the centre
+//! of mass 554 mm ahead of the rear support contact) allows 247 mm, less than the 300 mm the
+//! paper's machine is required to (and in its simulation did) cross. The 3-D model crosses
+//! 300 mm because its drive wheel sits low behind the rear support wheel (departure angle 11°):
+//! once the vehicle pitches up on the step the rear run lies on the ground and the base grows.
+//! With the rear wheel as high as the front one (departure angle 47°) it stalls at the edge, as
+//! the criterion predicts.
+//!
 //! # Reading the paper's symbols
 //! L1 is used by the paper's equations as the distance from the centre of mass to the rear
 //! contact (the pivot of the rearward tip-over); its text says "front support wheel". The
@@ -57,7 +69,9 @@ pub mod kinematics;
 pub mod modal;
 pub mod report;
 pub mod response;
+pub mod sim;
 pub mod stability;
+pub mod track;
 pub mod vehicle;
 
 pub use vehicle::VehicleFile;

@@ -113,10 +113,14 @@ pub struct Body {
     pub izz: f64,
     /// Track shoe width, m.
     pub track_width: f64,
-    /// Height of the front (guide) and rear (drive) wheel centres above the ground line, m.
-    pub end_wheel_height: f64,
-    /// Distance of those wheel centres beyond the support-wheel contacts, m.
-    pub end_wheel_overhang: f64,
+    /// Height of the front (guide) wheel centre above the ground line, m.
+    pub front_wheel_height: f64,
+    /// Distance of the front wheel centre ahead of the front support-wheel contact, m.
+    pub front_wheel_overhang: f64,
+    /// Height of the rear (drive) wheel centre above the ground line, m.
+    pub rear_wheel_height: f64,
+    /// Distance of the rear wheel centre behind the rear support-wheel contact, m.
+    pub rear_wheel_overhang: f64,
 }
 
 /// Track-ground contact of the 3-D model.
@@ -290,8 +294,10 @@ impl Body {
             iyy: v.mass * (a * a + c * c) / 12.0,
             izz: v.mass * (a * a + b * b) / 12.0,
             track_width: 0.25,
-            end_wheel_height: 2.5 * v.sprocket_radius,
-            end_wheel_overhang: 0.1 * v.support_length,
+            front_wheel_height: 2.5 * v.sprocket_radius,
+            front_wheel_overhang: 0.1 * v.support_length,
+            rear_wheel_height: 1.3 * v.sprocket_radius,
+            rear_wheel_overhang: 0.15 * v.support_length,
         }
     }
 
@@ -301,15 +307,17 @@ impl Body {
             ("body.iyy", self.iyy),
             ("body.izz", self.izz),
             ("body.track_width", self.track_width),
-            ("body.end_wheel_height", self.end_wheel_height),
+            ("body.front_wheel_height", self.front_wheel_height),
+            ("body.rear_wheel_height", self.rear_wheel_height),
         ] {
             check(name, x, Rule::Positive)?;
         }
-        check(
-            "body.end_wheel_overhang",
-            self.end_wheel_overhang,
-            Rule::NonNegative,
-        )?;
+        for (name, x) in [
+            ("body.front_wheel_overhang", self.front_wheel_overhang),
+            ("body.rear_wheel_overhang", self.rear_wheel_overhang),
+        ] {
+            check(name, x, Rule::NonNegative)?;
+        }
         let (i1, i2, i3) = (self.ixx, self.iyy, self.izz);
         if i1 + i2 < i3 || i2 + i3 < i1 || i1 + i3 < i2 {
             return Err(ParamError::Invalid {
@@ -318,12 +326,17 @@ impl Body {
                 value: i1,
             });
         }
-        if self.end_wheel_height <= v.sprocket_radius {
-            return Err(ParamError::Invalid {
-                field: "body.end_wheel_height".into(),
-                reason: "the end wheels must clear the ground (height > sprocket_radius)",
-                value: self.end_wheel_height,
-            });
+        for (field, height) in [
+            ("body.front_wheel_height", self.front_wheel_height),
+            ("body.rear_wheel_height", self.rear_wheel_height),
+        ] {
+            if height <= v.sprocket_radius {
+                return Err(ParamError::Invalid {
+                    field: field.into(),
+                    reason: "the end wheels must clear the ground (height > sprocket_radius)",
+                    value: height,
+                });
+            }
         }
         Ok(())
     }

@@ -31,6 +31,7 @@ mod lunar;
 mod master;
 mod models;
 mod sweep;
+mod tracked;
 
 use std::fmt::Write as _;
 use std::time::{Duration, Instant};
@@ -87,6 +88,7 @@ pub fn registry() -> Registry {
     fmu::register(&mut reg);
     lunar::register(&mut reg);
     sweep::register(&mut reg);
+    tracked::register(&mut reg);
     reg
 }
 
