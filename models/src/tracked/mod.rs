@@ -47,12 +47,11 @@
 //!
 //! # Obstacles
 //! The step criterion of [`stability::max_step_height`] with the support base alone (the centre
-//! of mass 554 mm ahead of the rear support contact) allows 247 mm, less than the 300 mm the
-//! paper's machine is required to (and in its simulation did) cross. The 3-D model crosses
-//! 300 mm because its drive wheel sits low behind the rear support wheel (departure angle 11°):
-//! once the vehicle pitches up on the step the rear run lies on the ground and the base grows.
-//! With the rear wheel as high as the front one (departure angle 47°) it stalls at the edge, as
-//! the criterion predicts.
+//! of mass 554 mm ahead of the rear support contact, pivoting quasi-statically) allows 247 mm,
+//! less than the 300 mm the paper's machine is required to (and in its simulation did) cross.
+//! The 3-D model crosses 300 mm too: its track wraps the edge over the guide wheel and the
+//! rear run, and it carries momentum, none of which the quasi-static criterion credits. The
+//! criterion is a conservative design check, not the dynamic limit.
 //!
 //! # Reading the paper's symbols
 //! L1 is used by the paper's equations as the distance from the centre of mass to the rear
