@@ -11,5 +11,5 @@ pub mod plot;
 pub mod results;
 pub mod script;
 pub mod sweep;
-pub mod trade;
 pub mod tracked;
+pub mod trade;
