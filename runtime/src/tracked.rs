@@ -17,7 +17,8 @@ use std::path::{Path, PathBuf};
 
 use crate::error::MasterError;
 use crate::fmi::instance::{Fmu, Instance};
-use crate::fmi::model_description::{Causality, ModelDescription, ScalarType};
+use crate::fmi::model_description::{Causality, ModelDescription};
+use trrex_fmi2::types::VarType;
 
 /// Prefix of the report's calculated parameters.
 pub const PREFIX: &str = "theory.";
@@ -104,7 +105,7 @@ pub fn report(fmu: &Path, vehicle: &Path) -> Result<Vec<Row>, MasterError> {
         .filter(|v| {
             v.name.starts_with(PREFIX)
                 && v.causality == Causality::CalculatedParameter
-                && v.ty == ScalarType::Real
+                && v.ty == VarType::Real
         })
         .collect();
     if vars.is_empty() {
