@@ -14,6 +14,8 @@
 //! - [`controller`] — the event-driven leg controller (static and dynamic ranges).
 //! - [`cylinder`] — the planar (cylindrical) TRREx: geometry, the no-slip Newton–Euler model, the
 //!   constraint-relaxation model, monitors and the simulation driver.
+//! - [`tether`] — the line between the two halves and its winch: a Kelvin–Voigt line that only
+//!   pulls, reel-speed limit, slip clutch, drum capacity, and the energy balance through the drum.
 //! - [`tracked`] — the tracked vehicle: driving theory, limit angles, skid-steer kinematics,
 //!   the 14-DOF drivetrain (modal analysis, time response).
 
@@ -28,4 +30,5 @@ pub mod multibody;
 pub mod params;
 pub mod sphere;
 pub mod terrain;
+pub mod tether;
 pub mod tracked;
