@@ -143,40 +143,51 @@ fn instantiate_refuses_bad_requests_with_a_reason() {
 #[test]
 fn callbacks_are_copied_not_kept() {
     let (log, stale) = (Log::default(), Log::default());
-    let c = {
-        let mut cb = Box::new(log.callbacks());
-        // SAFETY: the FMI 2.0 contract (see the module docs).
-        let c = unsafe {
-            fmi2Instantiate(
-                c"x".as_ptr(),
-                Fmi2Type::CO_SIMULATION,
-                guid().as_ptr(),
-                null(),
-                &*cb,
-                0,
-                0,
-            )
-        };
-        // The importer reuses, then frees its struct. Overwritten first (volatile, so the
-        // store before the free is not optimised away): freed memory usually still holds the
-        // old bytes, so a kept pointer would go unseen otherwise.
-        // SAFETY: `cb` is a live, aligned, exclusively owned box.
-        unsafe { std::ptr::write_volatile(&mut *cb, stale.callbacks()) };
-        drop(cb);
-        c
+    let mut cb = Box::new(log.callbacks());
+    // SAFETY: the FMI 2.0 contract (see the module docs).
+    let c = unsafe {
+        fmi2Instantiate(
+            c"x".as_ptr(),
+            Fmi2Type::CO_SIMULATION,
+            guid().as_ptr(),
+            null(),
+            &*cb,
+            0,
+            0,
+        )
     };
+    // The importer reuses its struct for another FMU (here: callbacks logging into `stale`),
+    // then frees it. The calls that log happen while it holds the other callbacks, so a kept
+    // pointer is seen for sure (a freed struct may still hold the old bytes, or have them
+    // clobbered by the allocator: a crash at best). Volatile, so the store is not optimised
+    // away.
+    // SAFETY: `cb` is a live, aligned, exclusively owned box.
+    unsafe { std::ptr::write_volatile(&mut *cb, stale.callbacks()) };
+    // SAFETY: the FMI 2.0 contract (see the module docs).
+    unsafe {
+        assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), Fmi2Status::ERROR);
+        assert_eq!(set_real(c, Y, 1.0), Fmi2Status::ERROR);
+    }
+    assert!(
+        stale.entries().is_empty(),
+        "the FMU used the importer's struct after fmi2Instantiate: {:?}",
+        *stale.entries()
+    );
+    drop(cb);
     // SAFETY: the FMI 2.0 contract (see the module docs).
     unsafe {
         assert_eq!(fmi2DoStep(c, 0.0, 0.1, 1), Fmi2Status::ERROR);
         fmi2FreeInstance(c);
     }
+    let errors = log
+        .entries()
+        .iter()
+        .filter(|(s, _, _)| *s == Fmi2Status::ERROR)
+        .count();
+    assert_eq!(errors, 3, "each refused call logged to the callbacks given");
     assert!(log
         .last_error()
         .contains("not allowed in state Instantiated"));
-    assert!(
-        stale.entries().is_empty(),
-        "the FMU used the importer's struct after fmi2Instantiate"
-    );
 }
 
 #[test]
@@ -538,14 +549,13 @@ fn strings_are_copied_in_and_stay_valid_until_the_next_call() {
             fmi2SetString(c, &LABEL, 1, &(text.as_ptr() as fmi2String)),
             Fmi2Status::OK
         );
-        // Overwritten (volatile, so the stores before the free stay), then freed: a kept
-        // pointer would read the overwritten bytes (freed memory alone usually still holds
-        // the old ones).
+        // The importer reuses its buffer (volatile stores, not optimised away) and frees it
+        // only after the FMU's copy is read: a kept pointer reads the overwritten bytes for
+        // sure (a freed buffer may still hold the old ones, or allocator bookkeeping).
         let n = text.len() - 1;
         for b in &mut text[..n] {
             std::ptr::write_volatile(b, b'#');
         }
-        drop(text);
         assert_eq!(fmi2SetString(c, &LABEL, 1, &null()), Fmi2Status::ERROR);
         assert_eq!(fmi2EnterInitializationMode(c), Fmi2Status::OK);
         let mut out: fmi2String = null();
@@ -553,6 +563,7 @@ fn strings_are_copied_in_and_stay_valid_until_the_next_call() {
         let mut y = 0.0;
         fmi2GetReal(c, &Y, 1, &mut y); // another call that is not a string get
         assert_eq!(CStr::from_ptr(out).to_str().unwrap(), "rover 100%s");
+        drop(text);
         fmi2FreeInstance(c);
     }
 }
