@@ -396,33 +396,48 @@ fn cubic_profile_and_relaxed_formulation_run_through_the_fmu() {
     unsafe { fmi2FreeInstance(c) };
 
     // The constraint-relaxation formulation through the FMU tracks the no-slip one on the
-    // same 2 s of controller-driven rolling (FMU defaults: leg A, Surface 1).
+    // same 2 s of controller-driven rolling (FMU defaults: leg A, Surface 1): angle, rate and
+    // normal force at every communication point (the bounds of models/tests/relaxed_vs_noslip.rs:
+    // the compliant contact rings at each leg actuation, within 5 % of the weight).
     let run = |formulation: i32| {
         let c = instantiate(&log);
         assert_eq!(set_int(c, vr::FORMULATION, formulation), Fmi2Status::OK);
         init(c, 10.0);
-        let r = roll(c, 0.0, 200, 0.01);
-        let f_n = real(c, vr::F_N);
+        let weight = (real(c, vr::M) + 4.0 * real(c, vr::ML)) * real(c, vr::G);
+        let r = roll(c, 0.0, 1, 0.01);
+        let mut samples = vec![(r[0], real(c, vr::F_N))];
+        for k in 1..200 {
+            let r = roll(c, k as f64 * 0.01, 1, 0.01);
+            samples.push((r[0], real(c, vr::F_N)));
+        }
         // SAFETY: the FMI 2.0 contract (see the module docs).
         unsafe { fmi2FreeInstance(c) };
-        (r, f_n)
+        (samples, weight)
     };
-    let ((noslip, _), (relaxed, f_n)) = (run(0), run(1));
+    let ((noslip, weight), (relaxed, _)) = (run(0), run(1));
     let angle = |r: &[u64; 3], i: usize| f64::from_bits(r[i]);
-    let theta_end = angle(noslip.last().unwrap(), 0);
+    let theta_end = angle(&noslip.last().unwrap().0, 0);
     assert!(
         theta_end > 0.3,
         "the controller rolls the rover: θ = {theta_end}"
     );
-    let (mut d_theta, mut d_omega) = (0.0f64, 0.0f64);
-    for (a, b) in noslip.iter().zip(&relaxed) {
+    let (mut d_theta, mut d_omega, mut d_fn) = (0.0f64, 0.0f64, 0.0f64);
+    for ((a, fa), (b, fb)) in noslip.iter().zip(&relaxed) {
         d_theta = d_theta.max((angle(a, 0) - angle(b, 0)).abs());
         d_omega = d_omega.max((angle(a, 1) - angle(b, 1)).abs());
+        d_fn = d_fn.max((fa - fb).abs());
+        assert!(*fb > 0.0, "penalty contact carries the rover: F_N = {fb} N");
     }
-    println!("relaxed vs no-slip through the FMU, 2 s: max |dθ| {d_theta:.2e} rad, max |dω| {d_omega:.2e} rad/s");
-    assert!(d_theta < 5e-4, "θ differs by {d_theta} rad");
-    assert!(d_omega < 1e-2, "ω differs by {d_omega} rad/s");
-    assert!(f_n > 0.0, "penalty contact carries the rover");
+    println!(
+        "relaxed vs no-slip through the FMU, 2 s: max |dθ| {d_theta:.2e} rad, max |dω| \
+         {d_omega:.2e} rad/s, max |dF_N| {d_fn:.2e} N of {weight:.1} N"
+    );
+    assert!(d_theta < 3e-4, "θ differs by {d_theta} rad");
+    assert!(d_omega < 5e-3, "ω differs by {d_omega} rad/s");
+    assert!(
+        d_fn < 0.05 * weight,
+        "F_N differs by {d_fn} N of {weight} N"
+    );
 }
 
 #[test]
