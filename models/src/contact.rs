@@ -227,6 +227,26 @@ impl NormalLaw {
         (spring + self.damping * ramp * p_dot).max(0.0)
     }
 
+    /// The normal force (N, ≥ 0) at penetration `p` (m) and rate `p_dot` (m/s), and its elastic
+    /// part `k pⁿ` alone (N), from one power evaluation (a contact's dissipation is
+    /// `(F − k pⁿ) ṗ`).
+    pub fn force_and_elastic(&self, p: f64, p_dot: f64) -> (f64, f64) {
+        if p <= 0.0 {
+            return (0.0, 0.0);
+        }
+        let spring = if self.exponent == 1.0 {
+            self.stiffness * p
+        } else {
+            self.stiffness * p.powf(self.exponent)
+        };
+        let ramp = if self.damping_depth > 0.0 {
+            smooth_step(p / self.damping_depth)
+        } else {
+            1.0
+        };
+        ((spring + self.damping * ramp * p_dot).max(0.0), spring)
+    }
+
     /// Elastic energy stored at penetration `p` (J): `k p^(n+1)/(n+1)`.
     pub fn potential(&self, p: f64) -> f64 {
         if p <= 0.0 {

@@ -566,3 +566,74 @@ fn point_accelerations_match_differentiated_velocities() {
     assert!((a - fd).norm() < 1e-5 * a.norm().max(1.0), "{a} vs {fd}");
     assert!(a.norm() > 0.1);
 }
+
+/// Forward dynamics (sparse Lᵀ L factorisation of the composite-rigid-body mass matrix) and
+/// inverse dynamics (recursive Newton–Euler with the accelerations given) are two independent
+/// formulations: feeding one's accelerations to the other returns the joint forces, on the
+/// floating chain (a spherical joint and a skew axis) and on the 26-DOF hybrid rover with
+/// external forces on its wheels. The mass matrix built column by column from inverse dynamics
+/// also matches a dense Cholesky solve of the same accelerations.
+#[test]
+fn forward_and_inverse_dynamics_agree() {
+    let hbd = trrex_models::lunar::builtin("HBD").unwrap().unwrap();
+    for tree in [
+        floating_chain(Vector3::new(0.0, 0.0, -1.62)),
+        hbd.tree().unwrap(),
+    ] {
+        let n = tree.nv();
+        let mut ws = tree.workspace();
+        let mut q = tree.zero_q();
+        for (k, x) in q.iter_mut().enumerate().skip(7) {
+            *x += 0.3 * ((k as f64) * 0.9).sin();
+        }
+        tree.normalise(&mut q);
+        let v: Vec<f64> = (0..n).map(|k| 0.7 * ((k as f64) * 1.3).cos()).collect();
+        let tau: Vec<f64> = (0..n).map(|k| 2.0 * ((k as f64) * 0.4).sin()).collect();
+        let push = |tree: &Tree, ws: &mut trrex_models::multibody::tree::Workspace| {
+            let last = tree.bodies().len() - 1;
+            let p = tree.point_position(ws, last, &Vector3::new(0.05, 0.0, -0.1));
+            tree.add_world_force(ws, last, &Vector3::new(3.0, -1.0, 20.0), &p);
+        };
+        tree.kinematics(&q, &v, &mut ws);
+        push(&tree, &mut ws);
+        ws.tau.copy_from_slice(&tau);
+        tree.forward_dynamics(&mut ws);
+        let vdot = ws.vdot.clone();
+        let back = tree.inverse_dynamics(&ws, &vdot);
+        for k in 0..n {
+            assert!(
+                (back[k] - tau[k]).abs() < 1e-9 * (1.0 + tau[k].abs()),
+                "coordinate {k}: {} vs {}",
+                back[k],
+                tau[k]
+            );
+        }
+        // H column by column: H e_k = ID(e_k) − ID(0).
+        let bias = tree.inverse_dynamics(&ws, &vec![0.0; n]);
+        let mut h = DMatrix::zeros(n, n);
+        for k in 0..n {
+            let mut e = vec![0.0; n];
+            e[k] = 1.0;
+            let col = tree.inverse_dynamics(&ws, &e);
+            for r in 0..n {
+                h[(r, k)] = col[r] - bias[r];
+            }
+        }
+        assert!(
+            (&h - h.transpose()).norm() < 1e-9 * h.norm(),
+            "H is symmetric"
+        );
+        let rhs = nalgebra::DVector::from_iterator(n, (0..n).map(|k| tau[k] - bias[k]));
+        let dense = Cholesky::new(h)
+            .expect("H is positive definite")
+            .solve(&rhs);
+        for k in 0..n {
+            assert!(
+                (dense[k] - vdot[k]).abs() < 1e-8 * (1.0 + vdot[k].abs()),
+                "v̇[{k}]: dense {} vs sparse {}",
+                dense[k],
+                vdot[k]
+            );
+        }
+    }
+}

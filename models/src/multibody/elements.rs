@@ -34,6 +34,29 @@ pub trait ForceElement: Send {
     fn as_any_mut(&mut self) -> &mut dyn std::any::Any;
     /// Read-only access to the concrete element.
     fn as_any(&self) -> &dyn std::any::Any;
+    /// A boxed copy (a model's state is cloned for FMU states and searches).
+    fn box_clone(&self) -> Box<dyn ForceElement>;
+}
+
+impl Clone for Box<dyn ForceElement> {
+    fn clone(&self) -> Self {
+        self.box_clone()
+    }
+}
+
+/// The `as_any`, `as_any_mut` and `box_clone` of a `Clone` element.
+macro_rules! element_access {
+    () => {
+        fn as_any_mut(&mut self) -> &mut dyn std::any::Any {
+            self
+        }
+        fn as_any(&self) -> &dyn std::any::Any {
+            self
+        }
+        fn box_clone(&self) -> Box<dyn ForceElement> {
+            Box::new(self.clone())
+        }
+    };
 }
 
 /// Linear torsional (or translational) spring-damper on one 1-DOF joint:
@@ -79,12 +102,7 @@ impl ForceElement for JointSpringDamper {
     fn dissipation(&self) -> f64 {
         self.last_diss
     }
-    fn as_any_mut(&mut self) -> &mut dyn std::any::Any {
-        self
-    }
-    fn as_any(&self) -> &dyn std::any::Any {
-        self
-    }
+    element_access!();
 }
 
 /// Two-sided hard stop on a 1-DOF joint (the MSC Adams BISTOP): inside `[lower, upper]` no
@@ -149,12 +167,7 @@ impl ForceElement for HardStop {
     fn dissipation(&self) -> f64 {
         self.last_diss
     }
-    fn as_any_mut(&mut self) -> &mut dyn std::any::Any {
-        self
-    }
-    fn as_any(&self) -> &dyn std::any::Any {
-        self
-    }
+    element_access!();
 }
 
 /// A joint actuator: `τ = clamp(τ_ff + k_p (θ* − θ) + k_d (θ̇* − θ̇), ±τ_max)` on a 1-DOF joint,
@@ -214,12 +227,7 @@ impl ForceElement for JointActuator {
     fn power_in(&self) -> f64 {
         self.torque * self.rate
     }
-    fn as_any_mut(&mut self) -> &mut dyn std::any::Any {
-        self
-    }
-    fn as_any(&self) -> &dyn std::any::Any {
-        self
-    }
+    element_access!();
 }
 
 /// One contact point of a wheel slice with the terrain.
@@ -258,6 +266,14 @@ const RIM_BISECTIONS: usize = 20;
 /// plane" (exact in one step on a plane); near edges ([`Terrain::has_edges_near`]) the lower rim is sampled every 10°
 /// and every local minimum of the distance refined by bisection on its derivative, so a wheel against a block
 /// touches the ground and the block's edge or face at once.
+///
+/// Friction stiffness. Below the stiction velocity the law is a steep viscous one
+/// (`dF/dv = 1.5 μ_s F_N / v_s` at zero slip), and its rate on the light wheel and leg
+/// coordinates sets the stable explicit step (`lunar` module docs). Above the
+/// [`WheelContact::stiction_load`] the transition speeds are widened in proportion to the
+/// load, so a load peak (a wheel taking its neighbour's share on a block) cannot push that rate
+/// past the step: `μ(v) = μ_law(v·min(1, F_s/F_N))`.
+#[derive(Clone)]
 pub struct WheelContact {
     /// Wheel body index.
     pub body: usize,
@@ -277,6 +293,11 @@ pub struct WheelContact {
     /// Sum of the normal forces of the last evaluation (N).
     pub load: f64,
     last_diss: f64,
+    /// Normal load of the whole wheel (N) above which the stiction law's slope stops growing
+    /// (see the module docs); `f64::INFINITY` for none.
+    pub stiction_load: f64,
+    /// Scratch of the contact search (kept: no allocation per evaluation).
+    found: Vec<(Vector3<f64>, f64, Vector3<f64>)>,
 }
 
 impl WheelContact {
@@ -301,6 +322,8 @@ impl WheelContact {
             contacts: Vec::new(),
             load: 0.0,
             last_diss: 0.0,
+            stiction_load: f64::INFINITY,
+            found: Vec::with_capacity(8),
         }
     }
 
@@ -408,7 +431,7 @@ impl ForceElement for WheelContact {
         let c0 = tree.point_position(ws, self.body, &self.centre);
         let a = rot * self.axle;
         let ns = self.slices as f64;
-        let mut found = Vec::with_capacity(4);
+        let mut found = std::mem::take(&mut self.found);
         for k in 0..self.slices {
             let offset = self.width * ((k as f64 + 0.5) / ns - 0.5);
             let c = c0 + a * offset;
@@ -421,13 +444,17 @@ impl ForceElement for WheelContact {
                 let (_, vp) = tree.point_velocity(ws, self.body, &p);
                 let vn = n.dot(&vp);
                 let rate = -vn;
-                let f_n = law.force(depth, rate) / ns;
+                let (f_total, f_elastic) = law.force_and_elastic(depth, rate);
+                let f_n = f_total / ns;
                 let vt = vp - n * vn;
                 let slip = vt.norm();
                 let mut force = n * f_n;
                 let mut ft_dot_v = 0.0;
                 if slip > 1e-12 {
-                    let mu = m.friction_law().coefficient(slip);
+                    // Above the stiction load the transition speeds widen with the load, so
+                    // the slope dF/dv stays that of the stiction load.
+                    let widen = (f_n / (self.stiction_load / ns)).max(1.0);
+                    let mu = m.friction_law().coefficient(slip / widen);
                     let ft = vt * (-mu * f_n / slip);
                     ft_dot_v += ft.dot(&vt);
                     force += ft;
@@ -440,8 +467,7 @@ impl ForceElement for WheelContact {
                     force += rr;
                 }
                 tree.add_world_force(ws, self.body, &force, &p);
-                let elastic = law.force(depth, 0.0) / ns;
-                self.last_diss += (f_n - elastic) * rate - ft_dot_v;
+                self.last_diss += (f_n - f_elastic / ns) * rate - ft_dot_v;
                 self.load += f_n;
                 self.contacts.push(ContactPoint {
                     point: p,
@@ -452,6 +478,7 @@ impl ForceElement for WheelContact {
                 });
             }
         }
+        self.found = found;
     }
     fn potential(&self, _tree: &Tree, _q: &[f64], _ws: &Workspace) -> f64 {
         // Elastic energy of the contacts of the last evaluation.
@@ -470,10 +497,5 @@ impl ForceElement for WheelContact {
     fn dissipation(&self) -> f64 {
         self.last_diss
     }
-    fn as_any_mut(&mut self) -> &mut dyn std::any::Any {
-        self
-    }
-    fn as_any(&self) -> &dyn std::any::Any {
-        self
-    }
+    element_access!();
 }

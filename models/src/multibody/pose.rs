@@ -138,6 +138,12 @@ pub fn roll_pitch_yaw(q: &UnitQuaternion<f64>) -> (f64, f64, f64) {
     q.euler_angles()
 }
 
+/// Z-Y-X Euler angles `(roll, pitch, yaw)` (rad) of a rotation matrix (body axes into world),
+/// read straight from its entries (no conversion to a quaternion).
+pub fn roll_pitch_yaw_of(rot: &Matrix3<f64>) -> (f64, f64, f64) {
+    nalgebra::Rotation3::from_matrix_unchecked(*rot).euler_angles()
+}
+
 /// The orientation with Z-Y-X Euler angles `(roll, pitch, yaw)` (rad).
 pub fn from_roll_pitch_yaw(roll: f64, pitch: f64, yaw: f64) -> UnitQuaternion<f64> {
     UnitQuaternion::from_euler_angles(roll, pitch, yaw)

@@ -9,12 +9,44 @@ use super::elements::ForceElement;
 use super::tree::{Tree, Workspace};
 use crate::integrate::dynamic::DynSystem;
 
-/// A tree loaded by force elements (see the module docs).
+/// A control law that reads the elements' results of the same evaluation (a traction law
+/// needs the wheel loads) and adds joint forces; applied after every element.
+pub trait Controller: Send {
+    /// Adds joint forces to `ws.tau` at `(t, q, v)`, after the elements have been applied.
+    fn apply(
+        &mut self,
+        t: f64,
+        tree: &Tree,
+        q: &[f64],
+        v: &[f64],
+        ws: &mut Workspace,
+        elements: &[Box<dyn ForceElement>],
+    );
+    /// Power put into the system at the last `apply` (W, signed).
+    fn power_in(&self) -> f64;
+    /// A boxed copy.
+    fn box_clone(&self) -> Box<dyn Controller>;
+    /// The concrete controller.
+    fn as_any(&self) -> &dyn std::any::Any;
+    /// The concrete controller, mutably.
+    fn as_any_mut(&mut self) -> &mut dyn std::any::Any;
+}
+
+impl Clone for Box<dyn Controller> {
+    fn clone(&self) -> Self {
+        self.box_clone()
+    }
+}
+
+/// A tree loaded by force elements and an optional controller (see the module docs).
+#[derive(Clone)]
 pub struct Multibody {
     /// The tree.
     pub tree: Tree,
     /// The force elements, applied in order.
     pub elements: Vec<Box<dyn ForceElement>>,
+    /// The controller, applied after the elements.
+    pub controller: Option<Box<dyn Controller>>,
     /// Scratch and the kinematics of the last evaluation.
     pub ws: Workspace,
 }
@@ -26,6 +58,7 @@ impl Multibody {
         Self {
             tree,
             elements: Vec::new(),
+            controller: None,
             ws,
         }
     }
@@ -69,6 +102,9 @@ impl Multibody {
         for e in &mut self.elements {
             e.apply(t, &self.tree, q, v, &mut self.ws);
         }
+        if let Some(c) = &mut self.controller {
+            c.apply(t, &self.tree, q, v, &mut self.ws, &self.elements);
+        }
         self.tree.forward_dynamics(&mut self.ws);
     }
 
@@ -99,7 +135,8 @@ impl DynSystem for Multibody {
         self.evaluate(t, y);
         self.tree.q_dot(&y[..nq], &y[nq..nq + nv], &mut dy[..nq]);
         dy[nq..nq + nv].copy_from_slice(&self.ws.vdot);
-        dy[nq + nv] = self.elements.iter().map(|e| e.power_in()).sum();
+        dy[nq + nv] = self.elements.iter().map(|e| e.power_in()).sum::<f64>()
+            + self.controller.as_ref().map_or(0.0, |c| c.power_in());
         dy[nq + nv + 1] = self.elements.iter().map(|e| e.dissipation()).sum();
     }
 

@@ -35,13 +35,16 @@
 //! joint forces (actuators, springs, stops), which act with equal and opposite reaction on the
 //! parent by construction. Loop closures (`J`, `γ`, see [`LoopConstraint`]) are enforced at
 //! acceleration level with Baumgarte stabilisation `Φ̈ + 2αΦ̇ + α²Φ = 0`; the multipliers come
-//! from the Schur complement `(J H⁻¹ Jᵀ) λ = γ − J H⁻¹ (τ − C)` with `H = L Lᵀ` (Cholesky).
+//! from the Schur complement `(J H⁻¹ Jᵀ) λ = γ − J H⁻¹ (τ − C)` with `H = Lᵀ L`, the sparse
+//! factorisation of RBDA §6.5 that the tree's branch-induced sparsity allows without fill-in.
+//! [`Tree::inverse_dynamics`] (recursive Newton–Euler with given accelerations) is kept as an
+//! independent check of the forward path.
 
 use super::inertia::Inertia;
-use super::pose::{normalise_quaternion, quaternion_rate, Pose};
-use super::spatial::{ang, cross_force, cross_motion, lin, spatial_inertia, sv, Sv, Xform};
+use super::pose::{normalise_quaternion, quaternion_rate, skew, Pose};
+use super::spatial::{ang, cross_force, cross_motion, lin, sv, RigidInertia, Sv, Xform};
 use crate::params::ParamError;
-use nalgebra::{Matrix3, Matrix6, Quaternion, UnitQuaternion, Vector3};
+use nalgebra::{Matrix3, Quaternion, UnitQuaternion, Vector3};
 use serde::{Deserialize, Serialize};
 
 /// Norm-stabilisation rate of joint and base quaternions (1/s).
@@ -104,6 +107,16 @@ impl JointKind {
         }
     }
 
+    /// `S_kᵀ f`: the component of the spatial force `f` (child axes) along column `k` of S.
+    fn s_dot(&self, k: usize, f: &Sv) -> f64 {
+        match *self {
+            JointKind::Revolute { axis } => axis.dot(&ang(f)),
+            JointKind::Prismatic { axis } => axis.dot(&lin(f)),
+            JointKind::Spherical | JointKind::Free => f[k],
+            JointKind::Fixed => 0.0,
+        }
+    }
+
     /// `S·v_joint` (child axes).
     fn s_times(&self, v: &[f64]) -> Sv {
         match *self {
@@ -115,27 +128,34 @@ impl JointKind {
         }
     }
 
-    /// Transform child ← joint frame at coordinates `q`.
-    fn transform(&self, q: &[f64]) -> Xform {
+    /// Transform child ← parent at coordinates `q`, with `x_tree` the joint frame's transform
+    /// joint ← parent: `X_J(q)·X_tree` (a rotation `R` of the child in the joint frame gives
+    /// `E = Rᵀ E_tree`, a translation `t` moves the origin by `E_treeᵀ t`).
+    fn transform(&self, q: &[f64], x_tree: &Xform) -> Xform {
         match *self {
-            JointKind::Fixed => Xform::identity(),
+            JointKind::Fixed => *x_tree,
             JointKind::Revolute { axis } => {
-                let r = UnitQuaternion::from_scaled_axis(axis * q[0])
-                    .to_rotation_matrix()
-                    .into_inner();
-                Xform::from_frame(&r, &Vector3::zeros())
+                // Rodrigues: Rᵀ = 1 − sinθ [a]× + (1 − cosθ) [a]×².
+                let (s, c) = q[0].sin_cos();
+                let k = skew(&axis);
+                let rt = Matrix3::identity() - k * s + k * k * (1.0 - c);
+                Xform {
+                    e: rt * x_tree.e,
+                    r: x_tree.r,
+                }
             }
-            JointKind::Prismatic { axis } => {
-                Xform::from_frame(&Matrix3::identity(), &(axis * q[0]))
-            }
-            JointKind::Spherical => Xform::from_frame(
-                &quat(&q[0..4]).to_rotation_matrix().into_inner(),
-                &Vector3::zeros(),
-            ),
-            JointKind::Free => Xform::from_frame(
-                &quat(&q[3..7]).to_rotation_matrix().into_inner(),
-                &Vector3::new(q[0], q[1], q[2]),
-            ),
+            JointKind::Prismatic { axis } => Xform {
+                e: x_tree.e,
+                r: x_tree.r + x_tree.e.tr_mul(&(axis * q[0])),
+            },
+            JointKind::Spherical => Xform {
+                e: quat(&q[0..4]).to_rotation_matrix().into_inner().transpose() * x_tree.e,
+                r: x_tree.r,
+            },
+            JointKind::Free => Xform {
+                e: quat(&q[3..7]).to_rotation_matrix().into_inner().transpose() * x_tree.e,
+                r: x_tree.r + x_tree.e.tr_mul(&Vector3::new(q[0], q[1], q[2])),
+            },
         }
     }
 }
@@ -190,12 +210,19 @@ pub struct Tree {
     nq: usize,
     nv: usize,
     x_tree: Vec<Xform>,
-    inertia6: Vec<Matrix6<f64>>,
+    inertia: Vec<RigidInertia>,
+    /// Parent of each velocity coordinate (`NONE` at the root): the previous coordinate of the
+    /// same joint, else the last coordinate of the nearest moving ancestor. `H[i][j] ≠ 0` only
+    /// when one of i, j is an ancestor of the other, which the factorisation exploits.
+    dof_parent: Vec<usize>,
     gravity: Vector3<f64>,
     loops: Vec<LoopConstraint>,
     /// Baumgarte rate α of the loop closures (1/s).
     baumgarte: f64,
 }
+
+/// No parent coordinate.
+const NONE: usize = usize::MAX;
 
 /// Everything one evaluation computes, kept to avoid allocation and for sensors and forces.
 #[derive(Clone, Debug, Default)]
@@ -206,6 +233,8 @@ pub struct Workspace {
     pub x_world: Vec<Xform>,
     /// Spatial velocity of body i, body axes.
     pub vel: Vec<Sv>,
+    /// Spatial velocity of body i in world axes (about the world origin).
+    pub vel_world: Vec<Sv>,
     /// Velocity-product acceleration of body i (v̇ = 0, no gravity), body axes.
     pub avp: Vec<Sv>,
     /// External forces on body i (body axes, about the body origin).
@@ -216,12 +245,13 @@ pub struct Workspace {
     pub vdot: Vec<f64>,
     h: Vec<f64>,
     c: Vec<f64>,
-    a: Vec<Sv>,
     f: Vec<Sv>,
-    ic: Vec<Matrix6<f64>>,
+    ic: Vec<RigidInertia>,
+    s_world: Vec<Sv>,
     jac: Vec<f64>,
     hinv_jt: Vec<f64>,
     gamma: Vec<f64>,
+    schur: Vec<f64>,
     /// Loop-closure multipliers λ of the last evaluation (N).
     pub lambda: Vec<f64>,
     loop_phi: Vec<f64>,
@@ -244,6 +274,10 @@ impl Tree {
             })
         };
         let (mut q_index, mut v_index, mut nq, mut nv) = (Vec::new(), Vec::new(), 0, 0);
+        // Last velocity coordinate of each body's joint or, for a fixed joint, of its nearest
+        // moving ancestor.
+        let mut last_dof: Vec<usize> = Vec::new();
+        let mut dof_parent = Vec::new();
         for (i, b) in bodies.iter().enumerate() {
             if let Some(p) = b.parent {
                 if p >= i {
@@ -267,6 +301,12 @@ impl Tree {
                     );
                 }
             }
+            let mut above = b.parent.map_or(NONE, |p| last_dof[p]);
+            for k in 0..b.joint.nv() {
+                dof_parent.push(above);
+                above = nv + k;
+            }
+            last_dof.push(above);
             q_index.push(nq);
             v_index.push(nv);
             nq += b.joint.nq();
@@ -292,9 +332,9 @@ impl Tree {
             .iter()
             .map(|b| Xform::from_frame(&b.placement.rotation(), &b.placement.position))
             .collect();
-        let inertia6 = bodies
+        let inertia = bodies
             .iter()
-            .map(|b| spatial_inertia(b.inertia.mass, &b.inertia.com, &b.inertia.tensor))
+            .map(|b| RigidInertia::new(b.inertia.mass, &b.inertia.com, &b.inertia.tensor))
             .collect();
         Ok(Self {
             bodies,
@@ -303,7 +343,8 @@ impl Tree {
             nq,
             nv,
             x_tree,
-            inertia6,
+            inertia,
+            dof_parent,
             gravity,
             loops,
             baumgarte: 20.0,
@@ -382,18 +423,20 @@ impl Tree {
             x_up: vec![Xform::identity(); n],
             x_world: vec![Xform::identity(); n],
             vel: vec![Sv::zeros(); n],
+            vel_world: vec![Sv::zeros(); n],
             avp: vec![Sv::zeros(); n],
             f_ext: vec![Sv::zeros(); n],
             tau: vec![0.0; self.nv],
             vdot: vec![0.0; self.nv],
             h: vec![0.0; self.nv * self.nv],
             c: vec![0.0; self.nv],
-            a: vec![Sv::zeros(); n],
             f: vec![Sv::zeros(); n],
-            ic: vec![Matrix6::zeros(); n],
+            ic: vec![RigidInertia::zero(); n],
+            s_world: vec![Sv::zeros(); self.nv],
             jac: vec![0.0; m * self.nv],
             hinv_jt: vec![0.0; m * self.nv],
             gamma: vec![0.0; m],
+            schur: vec![0.0; m * m],
             lambda: vec![0.0; m],
             loop_phi: vec![0.0; m],
         }
@@ -404,8 +447,9 @@ impl Tree {
     pub fn kinematics(&self, q: &[f64], v: &[f64], ws: &mut Workspace) {
         for (i, b) in self.bodies.iter().enumerate() {
             let (qi, vi) = (self.q_index[i], self.v_index[i]);
-            let xj = b.joint.transform(&q[qi..qi + b.joint.nq()]);
-            let x_up = xj.then(&self.x_tree[i]);
+            let x_up = b
+                .joint
+                .transform(&q[qi..qi + b.joint.nq()], &self.x_tree[i]);
             let vj = b.joint.s_times(&v[vi..vi + b.joint.nv()]);
             let (x_world, vel, avp) = match b.parent {
                 Some(p) => (
@@ -415,10 +459,15 @@ impl Tree {
                 ),
                 None => (x_up, vj, Sv::zeros()),
             };
+            ws.vel_world[i] = x_world.inv_motion(&vel);
             ws.x_up[i] = x_up;
             ws.x_world[i] = x_world;
             ws.vel[i] = vel;
-            ws.avp[i] = avp + cross_motion(&vel, &vj);
+            ws.avp[i] = if b.joint.nv() > 0 {
+                avp + cross_motion(&vel, &vj)
+            } else {
+                avp
+            };
             ws.f_ext[i] = Sv::zeros();
         }
         ws.tau.iter_mut().for_each(|t| *t = 0.0);
@@ -434,7 +483,7 @@ impl Tree {
     /// World position of the body-frame point `p` of body i (m).
     pub fn point_position(&self, ws: &Workspace, i: usize, p: &Vector3<f64>) -> Vector3<f64> {
         let x = &ws.x_world[i];
-        x.e.transpose() * p + x.r
+        x.e.tr_mul(p) + x.r
     }
 
     /// World angular velocity of body i (rad/s) and the world velocity of the material point
@@ -445,34 +494,29 @@ impl Tree {
         i: usize,
         p: &Vector3<f64>,
     ) -> (Vector3<f64>, Vector3<f64>) {
-        let vw = ws.x_world[i].inv_motion(&ws.vel[i]);
-        let w = ang(&vw);
-        (w, lin(&vw) + w.cross(p))
+        let vw = &ws.vel_world[i];
+        let w = ang(vw);
+        (w, lin(vw) + w.cross(p))
+    }
+
+    /// Spatial acceleration of body i (body axes) from the accelerations `vdot` of
+    /// [`Tree::forward_dynamics`]: `a_i = X_i a_λ + S v̇ + c_i` with `c_i = avp_i − X_i avp_λ`,
+    /// i.e. `a_i = avp_i + S v̇ + X_i (a_λ − avp_λ)`.
+    fn body_acceleration(&self, ws: &Workspace, i: usize) -> Sv {
+        let b = &self.bodies[i];
+        let vi = self.v_index[i];
+        let own = ws.avp[i] + b.joint.s_times(&ws.vdot[vi..vi + b.joint.nv()]);
+        match b.parent {
+            Some(p) => own + ws.x_up[i].motion(&(self.body_acceleration(ws, p) - ws.avp[p])),
+            None => own,
+        }
     }
 
     /// World acceleration of the material point of body i now at the world position `p`, from
     /// the accelerations `vdot` of [`Tree::forward_dynamics`] (m/s²; the kinematic acceleration,
     /// gravity not included).
     pub fn point_acceleration(&self, ws: &Workspace, i: usize, p: &Vector3<f64>) -> Vector3<f64> {
-        // Spatial acceleration a_i = X_i a_λ + S v̇ + c_i, accumulated along the path.
-        let mut path = Vec::new();
-        let mut k = Some(i);
-        while let Some(j) = k {
-            path.push(j);
-            k = self.bodies[j].parent;
-        }
-        let mut a = Sv::zeros();
-        for &j in path.iter().rev() {
-            let b = &self.bodies[j];
-            let vi = self.v_index[j];
-            // a_j = X_j a_λ + S v̇ + c_j, with c_j = avp_j − X_j avp_λ.
-            let inherited = match b.parent {
-                Some(p) => ws.x_up[j].motion(&a) - ws.x_up[j].motion(&ws.avp[p]),
-                None => Sv::zeros(),
-            };
-            a = inherited + ws.avp[j] + b.joint.s_times(&ws.vdot[vi..vi + b.joint.nv()]);
-        }
-        let aw = ws.x_world[i].inv_motion(&a);
+        let aw = ws.x_world[i].inv_motion(&self.body_acceleration(ws, i));
         let (w, vp) = self.point_velocity(ws, i, p);
         lin(&aw) + ang(&aw).cross(p) + w.cross(&vp)
     }
@@ -536,39 +580,68 @@ impl Tree {
     pub fn forward_dynamics(&self, ws: &mut Workspace) {
         self.bias(ws);
         self.mass_matrix(ws);
-        let n = self.nv;
-        for k in 0..n {
+        for k in 0..self.nv {
             ws.vdot[k] = ws.tau[k] - ws.c[k];
         }
-        cholesky_in_place(&mut ws.h, n);
-        cholesky_solve(&ws.h, n, &mut ws.vdot);
+        self.factorise(&mut ws.h);
+        self.solve(&ws.h, &mut ws.vdot);
         if !self.loops.is_empty() {
             self.apply_loops(ws);
         }
     }
 
-    /// Recursive Newton–Euler with v̇ = 0: the bias `C` (gravity, velocity products, minus the
-    /// external forces) into `ws.c`.
-    fn bias(&self, ws: &mut Workspace) {
-        let a_world = sv(&Vector3::zeros(), &(-self.gravity));
+    /// Inverse dynamics after [`Tree::kinematics`] (with `ws.f_ext` filled): the joint forces
+    /// `H(q) v̇ + C(q, v)` (N m or N, one per velocity coordinate) that give the accelerations
+    /// `vdot` without loop closures. An independent check of [`Tree::forward_dynamics`].
+    pub fn inverse_dynamics(&self, ws: &Workspace, vdot: &[f64]) -> Vec<f64> {
+        let nb = self.bodies.len();
+        let a_g = sv(&Vector3::zeros(), &(-self.gravity));
+        let mut a = vec![Sv::zeros(); nb];
+        let mut f = vec![Sv::zeros(); nb];
         for (i, b) in self.bodies.iter().enumerate() {
-            let a_parent = match b.parent {
-                Some(p) => ws.a[p],
-                None => a_world,
-            };
-            let a = ws.x_up[i].motion(&a_parent)
-                + (ws.avp[i]
-                    - b.parent
-                        .map_or(Sv::zeros(), |p| ws.x_up[i].motion(&ws.avp[p])));
-            ws.a[i] = a;
-            let iv = self.inertia6[i] * ws.vel[i];
-            ws.f[i] = self.inertia6[i] * a + cross_force(&ws.vel[i], &iv) - ws.f_ext[i];
+            let vi = self.v_index[i];
+            let sa = b.joint.s_times(&vdot[vi..vi + b.joint.nv()]);
+            let c = ws.avp[i]
+                - b.parent
+                    .map_or(Sv::zeros(), |p| ws.x_up[i].motion(&ws.avp[p]));
+            a[i] = match b.parent {
+                Some(p) => ws.x_up[i].motion(&a[p]),
+                None => ws.x_up[i].motion(&a_g),
+            } + sa
+                + c;
+            let iv = self.inertia[i].apply(&ws.vel[i]);
+            f[i] = self.inertia[i].apply(&a[i]) + cross_force(&ws.vel[i], &iv) - ws.f_ext[i];
+        }
+        let mut tau = vec![0.0; self.nv];
+        for i in (0..nb).rev() {
+            let b = &self.bodies[i];
+            for k in 0..b.joint.nv() {
+                tau[self.v_index[i] + k] = b.joint.s_dot(k, &f[i]);
+            }
+            if let Some(p) = b.parent {
+                let fp = ws.x_up[i].inv_force(&f[i]);
+                f[p] += fp;
+            }
+        }
+        tau
+    }
+
+    /// Recursive Newton–Euler with v̇ = 0: the bias `C` (gravity, velocity products, minus the
+    /// external forces) into `ws.c`. Gravity enters as a uniform upward acceleration of the
+    /// world, so body i's bias acceleration is `avp_i + X_{i←world}·[0; −g]`.
+    fn bias(&self, ws: &mut Workspace) {
+        let a_g = sv(&Vector3::zeros(), &(-self.gravity));
+        for i in 0..self.bodies.len() {
+            let a = ws.avp[i] + ws.x_world[i].motion(&a_g);
+            let inertia = &self.inertia[i];
+            let iv = inertia.apply(&ws.vel[i]);
+            ws.f[i] = inertia.apply(&a) + cross_force(&ws.vel[i], &iv) - ws.f_ext[i];
         }
         for i in (0..self.bodies.len()).rev() {
             let b = &self.bodies[i];
             let vi = self.v_index[i];
             for k in 0..b.joint.nv() {
-                ws.c[vi + k] = b.joint.s_col(k).dot(&ws.f[i]);
+                ws.c[vi + k] = b.joint.s_dot(k, &ws.f[i]);
             }
             if let Some(p) = b.parent {
                 let fp = ws.x_up[i].inv_force(&ws.f[i]);
@@ -577,17 +650,14 @@ impl Tree {
         }
     }
 
-    /// Composite-rigid-body algorithm: `H` into `ws.h` (row-major, full).
+    /// Composite-rigid-body algorithm: the lower triangle of `H` into `ws.h` (row-major; only
+    /// the entries `H[i][j]` with j an ancestor coordinate of i, or i itself, are written).
     fn mass_matrix(&self, ws: &mut Workspace) {
         let n = self.nv;
-        ws.h.iter_mut().for_each(|x| *x = 0.0);
-        for i in 0..self.bodies.len() {
-            ws.ic[i] = self.inertia6[i];
-        }
+        ws.ic.copy_from_slice(&self.inertia);
         for i in (0..self.bodies.len()).rev() {
             if let Some(p) = self.bodies[i].parent {
-                let m = ws.x_up[i].matrix();
-                let add = m.transpose() * ws.ic[i] * m;
+                let add = ws.ic[i].to_parent(&ws.x_up[i]);
                 ws.ic[p] += add;
             }
         }
@@ -595,9 +665,10 @@ impl Tree {
             let bi = &self.bodies[i];
             let vi = self.v_index[i];
             for k in 0..bi.joint.nv() {
-                let mut f = ws.ic[i] * bi.joint.s_col(k);
-                for l in 0..bi.joint.nv() {
-                    ws.h[(vi + k) * n + vi + l] = bi.joint.s_col(l).dot(&f);
+                let row = (vi + k) * n;
+                let mut f = ws.ic[i].apply(&bi.joint.s_col(k));
+                for l in 0..=k {
+                    ws.h[row + vi + l] = bi.joint.s_dot(l, &f);
                 }
                 let mut j = i;
                 while let Some(p) = self.bodies[j].parent {
@@ -606,19 +677,69 @@ impl Tree {
                     let bj = &self.bodies[j];
                     let vj = self.v_index[j];
                     for l in 0..bj.joint.nv() {
-                        let hij = bj.joint.s_col(l).dot(&f);
-                        ws.h[(vi + k) * n + vj + l] = hij;
-                        ws.h[(vj + l) * n + vi + k] = hij;
+                        ws.h[row + vj + l] = bj.joint.s_dot(l, &f);
                     }
                 }
             }
         }
     }
 
-    /// World point Jacobian row contribution: adds `s·(dᵀ J_point(i, p))` to `row`.
+    /// Sparse `H = Lᵀ L` in place (RBDA §6.5, Table 6.3): processing coordinates from the
+    /// leaves up, the branch-induced sparsity of H gives no fill-in, so the cost is the sum of
+    /// the squared depths instead of n³/6. A non-positive pivot (a singular mass matrix: a
+    /// massless chain) is replaced by a tiny positive one so the result stays finite; the tree
+    /// validation makes that unreachable for physical bodies.
+    fn factorise(&self, h: &mut [f64]) {
+        let (n, lambda) = (self.nv, &self.dof_parent);
+        for k in (0..n).rev() {
+            let d = h[k * n + k].max(1e-300).sqrt();
+            h[k * n + k] = d;
+            let mut i = lambda[k];
+            while i != NONE {
+                h[k * n + i] /= d;
+                i = lambda[i];
+            }
+            let mut i = lambda[k];
+            while i != NONE {
+                let hki = h[k * n + i];
+                let mut j = i;
+                while j != NONE {
+                    h[i * n + j] -= hki * h[k * n + j];
+                    j = lambda[j];
+                }
+                i = lambda[i];
+            }
+        }
+    }
+
+    /// Solves `Lᵀ L x = b` in place with the factor of [`Tree::factorise`]: `x = L⁻¹ L⁻ᵀ b`.
+    fn solve(&self, l: &[f64], b: &mut [f64]) {
+        let (n, lambda) = (self.nv, &self.dof_parent);
+        for i in (0..n).rev() {
+            b[i] /= l[i * n + i];
+            let bi = b[i];
+            let mut j = lambda[i];
+            while j != NONE {
+                b[j] -= l[i * n + j] * bi;
+                j = lambda[j];
+            }
+        }
+        for i in 0..n {
+            let mut s = b[i];
+            let mut j = lambda[i];
+            while j != NONE {
+                s -= l[i * n + j] * b[j];
+                j = lambda[j];
+            }
+            b[i] = s / l[i * n + i];
+        }
+    }
+
+    /// World point Jacobian row contribution: adds `s·(dᵀ J_point(i, p))` to `row`, with the
+    /// world motion subspace columns `s_world`.
     fn add_point_jacobian(
         &self,
-        ws: &Workspace,
+        s_world: &[Sv],
         i: usize,
         p: &Vector3<f64>,
         d: &Vector3<f64>,
@@ -630,8 +751,8 @@ impl Tree {
             let b = &self.bodies[j];
             let vj = self.v_index[j];
             for c in 0..b.joint.nv() {
-                let col = ws.x_world[j].inv_motion(&b.joint.s_col(c));
-                let vp = lin(&col) + ang(&col).cross(p);
+                let col = &s_world[vj + c];
+                let vp = lin(col) + ang(col).cross(p);
                 row[vj + c] += s * d.dot(&vp);
             }
             k = b.parent;
@@ -649,6 +770,12 @@ impl Tree {
     fn apply_loops(&self, ws: &mut Workspace) {
         let (n, m) = (self.nv, self.loops.len());
         let alpha = self.baumgarte;
+        for (i, b) in self.bodies.iter().enumerate() {
+            let vi = self.v_index[i];
+            for k in 0..b.joint.nv() {
+                ws.s_world[vi + k] = ws.x_world[i].inv_motion(&b.joint.s_col(k));
+            }
+        }
         ws.jac.iter_mut().for_each(|x| *x = 0.0);
         for (r, l) in self.loops.iter().enumerate() {
             let pa = self.point_position(ws, l.body_a, &l.a);
@@ -661,10 +788,9 @@ impl Tree {
             let phi_dot = d.dot(&dv);
             let ab = self.point_bias_acceleration(ws, l.body_a, &pa)
                 - self.point_bias_acceleration(ws, l.body_b, &pb);
-            let mut row = std::mem::take(&mut ws.jac);
-            self.add_point_jacobian(ws, l.body_a, &pa, &d, 1.0, &mut row[r * n..(r + 1) * n]);
-            self.add_point_jacobian(ws, l.body_b, &pb, &d, -1.0, &mut row[r * n..(r + 1) * n]);
-            ws.jac = row;
+            let row = &mut ws.jac[r * n..(r + 1) * n];
+            self.add_point_jacobian(&ws.s_world, l.body_a, &pa, &d, 1.0, row);
+            self.add_point_jacobian(&ws.s_world, l.body_b, &pb, &d, -1.0, row);
             ws.gamma[r] =
                 -dv.norm_squared() - d.dot(&ab) - 2.0 * alpha * phi_dot - alpha * alpha * phi;
             ws.loop_phi[r] = phi;
@@ -672,22 +798,20 @@ impl Tree {
         // X = H⁻¹ Jᵀ (column r of X in hinv_jt[r*n..]).
         for r in 0..m {
             ws.hinv_jt[r * n..(r + 1) * n].copy_from_slice(&ws.jac[r * n..(r + 1) * n]);
-            cholesky_solve(&ws.h, n, &mut ws.hinv_jt[r * n..(r + 1) * n]);
+            self.solve(&ws.h, &mut ws.hinv_jt[r * n..(r + 1) * n]);
         }
-        // A λ = γ − J v̇₀ with A = J X (m × m, small: Gaussian elimination).
-        let mut a = vec![0.0; m * m];
-        let mut rhs = vec![0.0; m];
+        // A λ = γ − J v̇₀ with A = J X (m × m, small and positive definite: dense Cholesky).
         for r in 0..m {
             let jr = &ws.jac[r * n..(r + 1) * n];
-            rhs[r] = ws.gamma[r] - dot(jr, &ws.vdot);
+            ws.lambda[r] = ws.gamma[r] - dot(jr, &ws.vdot);
             for c in 0..m {
-                a[r * m + c] = dot(jr, &ws.hinv_jt[c * n..(c + 1) * n]);
+                ws.schur[r * m + c] = dot(jr, &ws.hinv_jt[c * n..(c + 1) * n]);
             }
         }
-        cholesky_in_place(&mut a, m);
-        cholesky_solve(&a, m, &mut rhs);
-        for (r, lam) in rhs.iter().enumerate() {
-            ws.lambda[r] = *lam;
+        cholesky_in_place(&mut ws.schur, m);
+        cholesky_solve(&ws.schur, m, &mut ws.lambda);
+        for r in 0..m {
+            let lam = ws.lambda[r];
             for k in 0..n {
                 ws.vdot[k] += ws.hinv_jt[r * n + k] * lam;
             }
@@ -702,7 +826,7 @@ impl Tree {
     /// Kinetic energy `½ vᵀ H v` (J) after [`Tree::kinematics`] (from the body velocities).
     pub fn kinetic_energy(&self, ws: &Workspace) -> f64 {
         (0..self.bodies.len())
-            .map(|i| 0.5 * ws.vel[i].dot(&(self.inertia6[i] * ws.vel[i])))
+            .map(|i| 0.5 * ws.vel[i].dot(&self.inertia[i].apply(&ws.vel[i])))
             .sum()
     }
 
@@ -724,7 +848,7 @@ impl Tree {
     pub fn momentum(&self, ws: &Workspace) -> (Vector3<f64>, Vector3<f64>) {
         let mut h = Sv::zeros();
         for i in 0..self.bodies.len() {
-            let hb = self.inertia6[i] * ws.vel[i];
+            let hb = self.inertia[i].apply(&ws.vel[i]);
             h += ws.x_world[i].inv_force(&hb);
         }
         (lin(&h), ang(&h))
@@ -750,10 +874,9 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-/// In-place Cholesky `A = L Lᵀ` of a symmetric positive definite row-major `n × n` matrix (the
-/// lower triangle receives L). A non-positive pivot (a singular mass matrix: a massless chain)
-/// is replaced by a tiny positive one so the result stays finite; the tree validation makes that
-/// unreachable for physical bodies.
+/// In-place dense Cholesky `A = L Lᵀ` of a small symmetric positive definite row-major
+/// `n × n` matrix (the loop closures' Schur complement; the lower triangle receives L). A
+/// non-positive pivot (redundant closures) is replaced by a tiny positive one.
 fn cholesky_in_place(a: &mut [f64], n: usize) {
     for j in 0..n {
         let mut d = a[j * n + j];

@@ -189,10 +189,21 @@ pub trait Terrain: Send + Sync {
 /// A plane: flat ground (`flat`) or a uniform slope, `h = z0 + x·tan(grade) + y·tan(bank)`:
 /// `grade` > 0 rises toward +x (a rover heading +x climbs), `bank` > 0 rises toward +y (a rover
 /// heading +x stands with its left side high, a positive roll in the right-handed x-forward,
-/// z-up convention of [`crate::multibody`]).
+/// z-up convention of [`crate::multibody`]). The slopes and the normal are computed once, at
+/// construction (a contact search asks for them several times per wheel and evaluation).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(from = "PlaneSpec", into = "PlaneSpec")]
+pub struct PlaneTerrain {
+    spec: PlaneSpec,
+    /// `(tan grade, tan bank)`.
+    slopes: (f64, f64),
+    normal: Vector3<f64>,
+}
+
+/// The serialised form of a [`PlaneTerrain`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
-pub struct PlaneTerrain {
+pub struct PlaneSpec {
     /// Height at the origin (m).
     pub z0: f64,
     /// Slope rising toward +x (rad), |grade| < 90°.
@@ -201,6 +212,24 @@ pub struct PlaneTerrain {
     pub bank: f64,
     /// Surface material.
     pub material: Material,
+}
+
+impl From<PlaneSpec> for PlaneTerrain {
+    fn from(spec: PlaneSpec) -> Self {
+        let slopes = (spec.grade.tan(), spec.bank.tan());
+        let normal = Vector3::new(-slopes.0, -slopes.1, 1.0).normalize();
+        Self {
+            spec,
+            slopes,
+            normal,
+        }
+    }
+}
+
+impl From<PlaneTerrain> for PlaneSpec {
+    fn from(p: PlaneTerrain) -> Self {
+        p.spec
+    }
 }
 
 impl PlaneTerrain {
@@ -212,33 +241,48 @@ impl PlaneTerrain {
     /// A uniform slope through `(0, 0, z0)` rising by `grade` toward +x and `bank` toward +y
     /// (rad).
     pub fn slope(z0: f64, grade: f64, bank: f64, material: Material) -> Self {
-        Self {
+        PlaneSpec {
             z0,
             grade,
             bank,
             material,
         }
+        .into()
     }
 
-    fn slopes(&self) -> (f64, f64) {
-        (self.grade.tan(), self.bank.tan())
+    /// Height at the origin (m).
+    pub fn z0(&self) -> f64 {
+        self.spec.z0
+    }
+
+    /// Slope rising toward +x (rad).
+    pub fn grade(&self) -> f64 {
+        self.spec.grade
+    }
+
+    /// Slope rising toward +y (rad).
+    pub fn bank(&self) -> f64 {
+        self.spec.bank
     }
 }
 
 impl Terrain for PlaneTerrain {
     fn height(&self, x: f64, y: f64) -> f64 {
-        let (sx, sy) = self.slopes();
-        self.z0 + sx * x + sy * y
+        let (sx, sy) = self.slopes;
+        self.spec.z0 + sx * x + sy * y
     }
     fn gradient(&self, _x: f64, _y: f64) -> (f64, f64) {
-        self.slopes()
+        self.slopes
     }
     fn material(&self, _x: f64, _y: f64) -> &Material {
-        &self.material
+        &self.spec.material
+    }
+    fn normal(&self, _x: f64, _y: f64) -> Vector3<f64> {
+        self.normal
     }
     fn distance(&self, p: &Point3<f64>) -> (f64, Vector3<f64>) {
         // Exact for a plane: n·(p − p0) = (p_z − h(p_x, p_y))·n_z.
-        let n = self.normal(0.0, 0.0);
+        let n = self.normal;
         ((p.z - self.height(p.x, p.y)) * n.z, n)
     }
 }
