@@ -27,10 +27,12 @@ fn a_rocker_bogie_drives_straight_at_the_commanded_speed() {
     let mut r = rover("RB", drm::drm3());
     let y0 = r.state_on_ground(0.0, 0.0, 0.0, 0.0, 0.0);
     r.set_drive(&Drive::straight(1.0));
-    let mut rk = Rk4Dyn::new(1e-3, 0.0, y0);
-    rk.advance(&mut r.system, 2.0).unwrap();
+    let mut rk = Rk4Dyn::new(trrex_models::lunar::STEP, 0.0, y0);
+    // The traction law's speed term is a proportional loop (time constant ≈ 1.3 s for RB at
+    // 1 m/s with p = 0.5): measure after it has settled.
+    rk.advance(&mut r.system, 6.0).unwrap();
     let x2 = rk.state().1[0];
-    rk.advance(&mut r.system, 5.0).unwrap();
+    rk.advance(&mut r.system, 9.0).unwrap();
     let (x5, y5, yaw, _) = core(rk.state().1);
     let speed = (x5 - x2) / 3.0;
     assert!((speed - 1.0).abs() < 0.02, "speed {speed} m/s");
@@ -46,7 +48,7 @@ fn motor_work_balances_energy_on_the_drm1_climb() {
     // Start 2 m before the climb, drive up it at 0.5 m/s.
     let x0 = drm::DRM1_RUN_UP - 2.0;
     let y0 = r.state_on_ground(x0, 0.0, 0.0, 0.0, 0.0);
-    let mut rk = Rk4Dyn::new(1e-3, 0.0, y0.clone());
+    let mut rk = Rk4Dyn::new(trrex_models::lunar::STEP, 0.0, y0.clone());
     rk.advance(&mut r.system, 1.0).unwrap(); // settle
     let ys = rk.state().1.to_vec();
     let (t0, v0, u0) = r.system.energies(1.0, &ys);
@@ -76,12 +78,8 @@ fn motor_work_balances_energy_on_the_drm1_climb() {
 fn turn_radius(name: &str, radius: f64) -> f64 {
     let mut r = rover(name, drm::drm3());
     let y0 = r.state_on_ground(0.0, 0.0, 0.0, 0.0, 0.0);
-    r.set_drive(&Drive {
-        speed: 1.0,
-        curvature: 1.0 / radius,
-        chi: 1.0,
-    });
-    let mut rk = Rk4Dyn::new(1e-3, 0.0, y0);
+    r.set_drive(&Drive::turn(1.0, radius, 1.0));
+    let mut rk = Rk4Dyn::new(trrex_models::lunar::STEP, 0.0, y0);
     rk.advance(&mut r.system, 3.0).unwrap();
     let (xa, ya, yaw_a, _) = core(rk.state().1);
     rk.advance(&mut r.system, 6.0).unwrap();

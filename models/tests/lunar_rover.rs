@@ -5,12 +5,12 @@
 use std::sync::Arc;
 use trrex_models::integrate::dynamic::Rk4Dyn;
 use trrex_models::lunar::{builtin, Description, Rover};
-use trrex_models::terrain::{Material, PlaneTerrain};
+use trrex_models::terrain::PlaneTerrain;
 
 const RB: &str = include_str!("../params/lunar/rb.toml");
 
 fn settle(rover: &mut Rover, y0: Vec<f64>, seconds: f64) -> Vec<f64> {
-    let mut rk = Rk4Dyn::new(1e-3, 0.0, y0);
+    let mut rk = Rk4Dyn::new(trrex_models::lunar::STEP, 0.0, y0);
     rk.advance(&mut rover.system, seconds).unwrap();
     let y = rk.state().1.to_vec();
     rover.system.evaluate(seconds, &y);
@@ -35,7 +35,10 @@ fn the_rocker_bogie_has_the_thesis_mass_and_its_degrees_of_freedom() {
 
 #[test]
 fn a_parked_rocker_bogie_carries_its_weight_on_its_wheels() {
-    let terrain = Arc::new(PlaneTerrain::flat(0.0, Material::lunar_regolith()));
+    let terrain = Arc::new(PlaneTerrain::flat(
+        0.0,
+        trrex_models::lunar::drm::regolith(),
+    ));
     let mut rover = Rover::new(builtin("RB").unwrap().unwrap(), terrain).unwrap();
     let y0 = rover.state_on_ground(0.0, 0.0, 0.0, 0.0, 0.0);
     let y = settle(&mut rover, y0, 6.0);
@@ -69,7 +72,10 @@ fn every_architecture_parks_with_its_weight_on_its_wheels_and_the_thesis_mass() 
         ("4WA", 127.2, 6 + 4 + 4),
         ("HBD", 149.2, 6 + 4 * 5),
     ] {
-        let terrain = Arc::new(PlaneTerrain::flat(0.0, Material::lunar_regolith()));
+        let terrain = Arc::new(PlaneTerrain::flat(
+            0.0,
+            trrex_models::lunar::drm::regolith(),
+        ));
         let mut rover = Rover::new(builtin(name).unwrap().unwrap(), terrain).unwrap();
         assert!(
             (rover.system.tree.mass() - mass).abs() < 1e-9,
@@ -100,7 +106,7 @@ fn a_passive_rocker_bogie_keeps_six_wheels_loaded_on_a_side_slope() {
         0.0,
         0.0,
         bank,
-        Material::lunar_regolith(),
+        trrex_models::lunar::drm::regolith(),
     ));
     let mut rover = Rover::new(builtin("RB").unwrap().unwrap(), terrain).unwrap();
     let y0 = rover.state_on_ground(0.0, 0.0, bank, 0.0, 0.0);

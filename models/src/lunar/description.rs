@@ -74,6 +74,18 @@ pub struct DescriptionError {
     pub message: String,
 }
 
+impl DescriptionError {
+    /// An error at the place of `name` in `description`'s text.
+    pub fn at(
+        description: &Description,
+        name: &Spanned<String>,
+        field: String,
+        message: impl Into<String>,
+    ) -> Self {
+        description.error(name.span(), field, message)
+    }
+}
+
 /// The `[rover]` table.
 #[derive(Clone, Debug, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -192,6 +204,9 @@ pub enum MotorRole {
     Steer,
     /// Holds a suspension or leg joint (pose PD law).
     Pose,
+    /// A leg's last pitch joint, which keeps the wheel's steering axis upright in the core
+    /// frame by cancelling the leg's other pitch angles (the HBD ankle, thesis eq. 6.15).
+    Ankle,
 }
 
 /// One `[[motor]]`.
@@ -208,6 +223,40 @@ pub struct MotorEntry {
     pub resistance: f64,
     /// Torque constant at the joint, K_t × gear ratio (N m/A).
     pub torque_constant: f64,
+    /// Proportional gain of the steering or pose PD law (N m/rad); default by role.
+    #[serde(default)]
+    pub kp: Option<f64>,
+    /// Derivative gain of the steering or pose PD law (N m s/rad); default by role.
+    #[serde(default)]
+    pub kd: Option<f64>,
+}
+
+/// The `[control]` table: the settings of the thesis's control laws (all ours: the thesis
+/// gives no values). Every field has a default.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControlTable {
+    /// Fraction p of the traction law's slippage term `G_τ = p·μ_s·W_i·r_w` (-): the torque
+    /// the speed term asks at standstill is p times the friction-limited torque of the wheel's
+    /// share W_i of the weight (eq. 6.5).
+    pub traction_fraction: f64,
+    /// Wheel speed below which the traction law's relative speed error `1 − ω/ω*` is taken
+    /// relative to this floor instead of ω* (rad/s): a zero target brakes instead of dividing
+    /// by zero.
+    pub speed_floor: f64,
+    /// Gain of the pose laws on the measured road slope (-): 1 extends each leg by exactly
+    /// the ground height difference under it, so the core stays level on a plane (eq. 6.9).
+    pub attitude_gain: f64,
+}
+
+impl Default for ControlTable {
+    fn default() -> Self {
+        Self {
+            traction_fraction: 0.5,
+            speed_floor: 0.3,
+            attitude_gain: 1.0,
+        }
+    }
 }
 
 /// One `[[loop]]`: a massless rod with ball joints between two body points.
@@ -249,6 +298,9 @@ pub struct Description {
     /// Loop closures.
     #[serde(default, rename = "loop")]
     pub loops: Vec<LoopEntry>,
+    /// Control-law settings.
+    #[serde(default)]
+    pub control: ControlTable,
     #[serde(skip)]
     file: String,
     #[serde(skip)]
@@ -468,7 +520,49 @@ impl Description {
             self.joint_body(&s.joint, format!("stop[{k}].joint"))?;
         }
         for (k, m) in self.motor.iter().enumerate() {
-            self.joint_body(&m.joint, format!("motor[{k}].joint"))?;
+            let body = self.joint_body(&m.joint, format!("motor[{k}].joint"))?;
+            if bodies[body].joint.nv() != 1 {
+                return Err(self.error(
+                    m.joint.span(),
+                    format!("motor[{k}].joint"),
+                    "a motor drives a revolute or prismatic joint",
+                ));
+            }
+            for (what, value) in [
+                ("max_torque", Some(m.max_torque)),
+                ("resistance", Some(m.resistance)),
+                ("torque_constant", Some(m.torque_constant)),
+                ("kp", m.kp),
+                ("kd", m.kd),
+            ] {
+                if let Some(x) = value {
+                    let ok = if what == "resistance" {
+                        x >= 0.0
+                    } else {
+                        x > 0.0
+                    };
+                    if !(ok && x.is_finite()) {
+                        return Err(self.error(
+                            m.joint.span(),
+                            format!("motor[{k}].{what}"),
+                            format!(
+                                "must be finite and {}",
+                                if what == "resistance" { ">= 0" } else { "> 0" }
+                            ),
+                        ));
+                    }
+                }
+            }
+        }
+        let c = &self.control;
+        for (what, x) in [
+            ("traction_fraction", c.traction_fraction),
+            ("speed_floor", c.speed_floor),
+            ("attitude_gain", c.attitude_gain),
+        ] {
+            if !(x.is_finite() && x >= 0.0) {
+                return Err(self.error(0..0, format!("control.{what}"), "must be finite and >= 0"));
+            }
         }
         Tree::new(bodies, g, loops).map_err(|e| self.error(0..0, "body".into(), e.to_string()))
     }

@@ -1,5 +1,5 @@
 //! Drive commands: a target speed of the core along its heading and a path curvature, turned
-//! into wheel speed targets (the traction motors' speed loop) and steering angles.
+//! into wheel speed targets (the traction law's ω*) and steering angles.
 //!
 //! Explicitly steered rovers (RB, HBD; thesis eq. 6.2-6.3 and Listing 6.1, double Ackermann):
 //! for a turn of radius `R = 1/κ` about a centre on the left (κ > 0) every wheel turns about the
@@ -9,12 +9,11 @@
 //! steering, each side at `Ω (R − y_i)/r_w` with the commanded radius shrunk by the over-steer
 //! factor χ (`R = χ R_target`, thesis χ = 0.30).
 
-use super::description::MotorRole;
-use super::rover::Rover;
-use crate::multibody::elements::{JointActuator, WheelContact};
+use nalgebra::Vector3;
+use serde::{Deserialize, Serialize};
 
 /// A drive command.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Drive {
     /// Target speed of the core along its heading (m/s).
     pub speed: f64,
@@ -22,47 +21,57 @@ pub struct Drive {
     pub curvature: f64,
     /// Skid-steer over-steer factor χ (-), applied to the radius of skid-steered rovers.
     pub chi: f64,
+    /// Commanded core height offset `var_h` of the pose laws (m, positive raises the core).
+    pub height: f64,
+    /// Whether the pose laws level the core (false: the legs hold their rest angles).
+    pub pose: bool,
 }
 
 impl Drive {
+    /// Standing still, legs levelling.
+    pub fn stop() -> Self {
+        Self::straight(0.0)
+    }
+
     /// Straight at `speed` (m/s).
     pub fn straight(speed: f64) -> Self {
         Self {
             speed,
             curvature: 0.0,
             chi: 1.0,
+            height: 0.0,
+            pose: true,
+        }
+    }
+
+    /// On a circle of `radius` (m, positive to the left) at `speed` (m/s), skid steering
+    /// over-steered by `chi`.
+    pub fn turn(speed: f64, radius: f64, chi: f64) -> Self {
+        Self {
+            curvature: 1.0 / radius,
+            chi,
+            ..Self::straight(speed)
         }
     }
 }
 
-impl Rover {
-    /// Whether the rover has steering motors.
-    pub fn steers(&self) -> bool {
-        self.motors.iter().any(|m| m.role == MotorRole::Steer)
-    }
-
-    /// Applies `drive`: traction targets and steering angles for every wheel. With
-    /// `a = 1 − κ y_i`: a corner wheel of a steered rover turns by `atan(κ x_i / a)` and rolls
-    /// at `v √(a² + (κ x_i)²)/r_w`; any other wheel rolls at `v a / r_w` (smooth through κ = 0).
-    pub fn set_drive(&mut self, drive: &Drive) {
-        let steered = self.steers();
-        let k = if steered {
-            drive.curvature
-        } else {
-            drive.curvature / drive.chi.max(1e-6)
-        };
-        // Wheel centres in the core frame: the zero pose with the core at the origin.
-        let q = self.system.tree.zero_q();
-        let y0 = self.system.state(&q, &vec![0.0; self.system.tree.nv()]);
-        self.system.evaluate(0.0, &y0);
-        // (wheel body, its parent, wheel rate target, steering angle)
-        let mut targets = Vec::new();
-        for &w in &self.wheels {
-            let c: &WheelContact = self.system.element(w).expect("wheel element");
-            let p = self
-                .system
-                .tree
-                .point_position(&self.system.ws, c.body, &c.centre);
+/// Wheel-speed target (rad/s) and steering angle (rad) of each wheel, from its rest position in
+/// the core frame and its radius (m). With `a = 1 − κ y_i`: a corner wheel of a steered rover
+/// turns by `atan(κ x_i / a)` and rolls at `v √(a² + (κ x_i)²)/r_w`; any other wheel rolls at
+/// `v a / r_w` (smooth through κ = 0).
+pub fn wheel_targets(
+    wheels: &[(Vector3<f64>, f64)],
+    steered: bool,
+    drive: &Drive,
+) -> Vec<(f64, f64)> {
+    let k = if steered {
+        drive.curvature
+    } else {
+        drive.curvature / drive.chi.max(1e-6)
+    };
+    wheels
+        .iter()
+        .map(|(p, radius)| {
             let a = 1.0 - k * p.y;
             let (factor, steer) = if steered && p.x.abs() > 1e-6 {
                 (
@@ -72,24 +81,7 @@ impl Rover {
             } else {
                 (a, 0.0)
             };
-            let parent = self.system.tree.bodies()[c.body].parent;
-            targets.push((c.body, parent, drive.speed * factor / c.radius, steer));
-        }
-        for m in &self.motors {
-            let a: &mut JointActuator = self.system.element_mut(m.element).expect("motor element");
-            match m.role {
-                MotorRole::Traction => {
-                    if let Some(t) = targets.iter().find(|t| t.0 == m.body) {
-                        a.target_rate = t.2;
-                    }
-                }
-                MotorRole::Steer => {
-                    if let Some(t) = targets.iter().find(|t| t.1 == Some(m.body)) {
-                        a.target = t.3;
-                    }
-                }
-                MotorRole::Pose => {}
-            }
-        }
-    }
+            (drive.speed * factor / radius, steer)
+        })
+        .collect()
 }

@@ -1,6 +1,7 @@
 //! The design reference missions' terrains (lunar rover thesis §5.1), in the world frame of
 //! [`crate::terrain`] (x along the track, z up), all on the thesis's regolith
-//! ([`Material::lunar_regolith`]).
+//! ([`Material::lunar_regolith`]) with wider stiction-transition speeds ([`regolith`]; why: the
+//! [`super`] module docs).
 //!
 //! - DRM1, slope climbing: a flat run-up, a 30° climb, a 1 m plateau, a 35° descent, a flat
 //!   run-out. The thesis's Figure 5.1 is not in the text: the plateau height (1.0 m), run-up and
@@ -17,6 +18,21 @@ use super::super::terrain::blocks::{Block, Blocks};
 use super::super::terrain::profile::Profile;
 use super::super::terrain::{Material, PlaneTerrain, Terrain};
 use std::sync::Arc;
+
+/// The regolith of every DRM terrain: the thesis's contact and friction coefficients with
+/// v_s = [`STICTION_SPEED`] and v_d = [`TRANSITION_SPEED`] (why: the [`super`] module docs).
+pub fn regolith() -> Material {
+    Material {
+        v_s: STICTION_SPEED,
+        v_d: TRANSITION_SPEED,
+        ..Material::lunar_regolith()
+    }
+}
+
+/// Stiction velocity v_s of the DRM regolith (m/s), ours.
+pub const STICTION_SPEED: f64 = 0.05;
+/// Transition velocity v_d of the DRM regolith (m/s), ours.
+pub const TRANSITION_SPEED: f64 = 0.15;
 
 /// DRM1 plateau height (m).
 pub const DRM1_HEIGHT: f64 = 1.0;
@@ -45,8 +61,7 @@ pub fn drm1_vertices() -> Vec<(f64, f64)> {
 /// DRM1: slope climbing.
 pub fn drm1() -> Arc<dyn Terrain> {
     Arc::new(
-        Profile::new(&drm1_vertices(), DRM1_FILLET, Material::lunar_regolith())
-            .expect("DRM1 profile is valid"),
+        Profile::new(&drm1_vertices(), DRM1_FILLET, regolith()).expect("DRM1 profile is valid"),
     )
 }
 
@@ -81,9 +96,9 @@ pub fn drm2() -> Arc<dyn Terrain> {
         .collect();
     Arc::new(
         Blocks::new(
-            PlaneTerrain::flat(0.0, Material::lunar_regolith()),
+            PlaneTerrain::flat(0.0, regolith()),
             blocks,
-            vec![Material::lunar_regolith()],
+            vec![regolith()],
         )
         .expect("DRM2 blocks are valid"),
     )
@@ -91,5 +106,5 @@ pub fn drm2() -> Arc<dyn Terrain> {
 
 /// DRM3: the flat steering platform.
 pub fn drm3() -> Arc<dyn Terrain> {
-    Arc::new(PlaneTerrain::flat(0.0, Material::lunar_regolith()))
+    Arc::new(PlaneTerrain::flat(0.0, regolith()))
 }

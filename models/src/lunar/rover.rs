@@ -1,58 +1,35 @@
 //! A lunar rover built from its [`Description`]: the tree, one [`WheelContact`] per wheel on a
-//! terrain, the springs and hard stops, and one [`JointActuator`] per motor, placed on the
-//! ground and ready to integrate ([`crate::integrate::dynamic::Rk4Dyn`]).
+//! terrain, the springs and hard stops, and the [`LunarController`] that drives every motor,
+//! placed on the ground and ready to integrate ([`crate::integrate::dynamic::Rk4Dyn`] with
+//! [`super::STEP`]).
 //!
-//! Motors start in their holding laws: traction motors brake (`τ = −k_d ω`, the speed loop of
-//! the traction law with a zero target), steering and pose motors hold their joint at zero with
-//! a PD law. Electrical power per motor (thesis eq. 5.1): `P = |τ ω| + R (τ/K_t)²`.
+//! A new rover stands still ([`Drive::stop`]): traction motors brake, steering and pose motors
+//! hold the rest angles (the legs level the core on the road once the pose laws see it).
 
-use super::description::{Description, DescriptionError, MotorRole};
+use super::control::LunarController;
+use super::description::{Description, DescriptionError};
+use super::drive::Drive;
 use crate::contact::NormalLaw;
-use crate::multibody::elements::{HardStop, JointActuator, JointSpringDamper, WheelContact};
-use crate::multibody::pose::from_roll_pitch_yaw;
+use crate::multibody::elements::{HardStop, JointSpringDamper, WheelContact};
+use crate::multibody::pose::{from_roll_pitch_yaw, roll_pitch_yaw_of};
 use crate::multibody::system::Multibody;
 use crate::terrain::Terrain;
 use nalgebra::Vector3;
 use std::sync::Arc;
 
-/// Holding gains (ours; the thesis gives none): steering PD on a ≈ 0.4 kg m² bracket + wheel.
-pub const STEER_KP: f64 = 200.0;
-/// Steering derivative gain (N m s/rad).
-pub const STEER_KD: f64 = 10.0;
-/// Pose PD on suspension and leg joints (N m/rad).
-pub const POSE_KP: f64 = 800.0;
-/// Pose derivative gain (N m s/rad).
-pub const POSE_KD: f64 = 40.0;
-/// Wheel speed-loop gain of the traction motors (N m s/rad).
-pub const TRACTION_KD: f64 = 20.0;
-
-/// One motor of a built rover.
-#[derive(Clone, Debug)]
-pub struct Motor {
-    /// Joint name.
-    pub joint: String,
-    /// The body the joint holds.
-    pub body: usize,
-    /// Role.
-    pub role: MotorRole,
-    /// Element index in the [`Multibody`].
-    pub element: usize,
-    /// Winding resistance (Ω).
-    pub resistance: f64,
-    /// Torque constant at the joint (N m/A).
-    pub torque_constant: f64,
-}
+/// The stiction load of every wheel as a multiple of its share of the weight on level ground
+/// (see [`WheelContact::stiction_load`]).
+pub const STICTION_LOAD_FACTOR: f64 = 1.5;
 
 /// A rover ready to integrate.
+#[derive(Clone)]
 pub struct Rover {
     /// The description it was built from.
     pub description: Description,
-    /// Tree + elements.
+    /// Tree + elements + controller.
     pub system: Multibody,
     /// Element index of each wheel contact, in description order.
     pub wheels: Vec<usize>,
-    /// The motors.
-    pub motors: Vec<Motor>,
 }
 
 impl Rover {
@@ -64,9 +41,11 @@ impl Rover {
         let tree = description.tree()?;
         let mut system = Multibody::new(tree);
         let mut wheels = Vec::new();
+        let static_load =
+            system.tree.mass() * description.rover.gravity / description.wheel.len().max(1) as f64;
         for (k, w) in description.wheel.iter().enumerate() {
             let body = description.body_index(&w.body, format!("wheel[{k}].body"))?;
-            let c = WheelContact::new(
+            let mut c = WheelContact::new(
                 body,
                 Vector3::from(w.centre),
                 Vector3::from(w.axle),
@@ -75,6 +54,7 @@ impl Rover {
                 w.slices,
                 terrain.clone(),
             );
+            c.stiction_load = STICTION_LOAD_FACTOR * static_load;
             wheels.push(system.add(Box::new(c)));
         }
         for (k, s) in description.spring.iter().enumerate() {
@@ -98,31 +78,41 @@ impl Rover {
                 law,
             )));
         }
-        let mut motors = Vec::new();
-        for (k, m) in description.motor.iter().enumerate() {
-            let body = description.joint_body(&m.joint, format!("motor[{k}].joint"))?;
-            let mut a = JointActuator::new(&system.tree, body, m.max_torque);
-            match m.role {
-                MotorRole::Traction => a.kd = TRACTION_KD,
-                MotorRole::Steer => (a.kp, a.kd) = (STEER_KP, STEER_KD),
-                MotorRole::Pose => (a.kp, a.kd) = (POSE_KP, POSE_KD),
-            }
-            let element = system.add(Box::new(a));
-            motors.push(Motor {
-                joint: m.joint.get_ref().clone(),
-                body,
-                role: m.role,
-                element,
-                resistance: m.resistance,
-                torque_constant: m.torque_constant,
-            });
-        }
+        let controller = LunarController::new(&description, &system, &wheels)?;
+        system.controller = Some(Box::new(controller));
         Ok(Self {
             description,
             system,
             wheels,
-            motors,
         })
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &LunarController {
+        self.system
+            .controller
+            .as_ref()
+            .and_then(|c| c.as_any().downcast_ref())
+            .expect("a rover has its controller")
+    }
+
+    /// The controller, mutably.
+    pub fn controller_mut(&mut self) -> &mut LunarController {
+        self.system
+            .controller
+            .as_mut()
+            .and_then(|c| c.as_any_mut().downcast_mut())
+            .expect("a rover has its controller")
+    }
+
+    /// Applies a drive command (see [`super::drive`]).
+    pub fn set_drive(&mut self, drive: &Drive) {
+        self.controller_mut().set_drive(*drive);
+    }
+
+    /// Whether the rover has steering motors.
+    pub fn steers(&self) -> bool {
+        self.controller().steered
     }
 
     /// The state with the core at `(x, y)` heading `yaw` and turned by `roll`, `pitch` (rad),
@@ -178,14 +168,17 @@ impl Rover {
 
     /// Electrical power of each motor at the last evaluation (W): `|τω| + R (τ/K_t)²`.
     pub fn motor_powers(&self) -> Vec<f64> {
-        self.motors
+        self.controller()
+            .motors
             .iter()
-            .map(|m| {
-                let a: &JointActuator = self.system.element(m.element).expect("motor element");
-                let current = a.torque / m.torque_constant;
-                (a.torque * a.rate).abs() + m.resistance * current * current
-            })
+            .map(|m| m.electrical_power())
             .collect()
+    }
+
+    /// Roll, pitch, yaw of the core (rad, REP-103) at the last evaluation.
+    pub fn attitude(&self) -> (f64, f64, f64) {
+        let (rot, _) = self.system.tree.body_pose(&self.system.ws, 0);
+        roll_pitch_yaw_of(&rot)
     }
 
     /// Total weight (N).
