@@ -6,8 +6,11 @@
 //! - the steepest-slope study (a search per design) gives the same file run locally, in two
 //!   shards (one picked up from Slurm's array variables) merged, and interrupted by Ctrl-C
 //!   then resumed;
-//! - failing cases (a parameter out of range, a script that throws) are rows with their
-//!   message, the others run;
+//! - a Monte Carlo study killed with SIGKILL (and its last line cut, as a kill mid-write
+//!   would) resumes to the file of an uninterrupted run;
+//! - failing cases (a parameter out of range, a script that throws, a run past the per-case
+//!   timeout) are rows with their message, the others run;
+//! - progress: lines in a log, a bar on a terminal, with cases done, failures, time left;
 //! - bad study files are refused, naming file, line and key, before anything runs;
 //! - `--slurm` writes an array job and a dependent merge job, `--submit` submits them.
 
@@ -225,6 +228,112 @@ fn slope_search_is_the_same_local_sharded_and_resumed() {
     assert_eq!(reference, std::fs::read_to_string(&resumed).unwrap());
 }
 
+/// Twelve random cases of the relaxed (constraint-relaxation) cylinder, about 0.1 s of CPU
+/// each: slow enough that a kill lands while most are still running.
+const RELAXED_MONTE_CARLO: &str = r#"
+stop_time = 5.0
+[parameters]
+formulation = 1
+actuate = true
+controller = 2
+[cases.random]
+samples = 12
+seed = 3
+design = { choice = ["a", "b", "c"] }
+Crr = { uniform = [0.01, 0.04] }
+[derive]
+parameterSet = '`prototype_${design}.toml,surface1.toml`'
+[metrics]
+distance_m = 'final("x")'
+peak_deg_s = 'deg(peak("omega"))'
+"#;
+
+#[test]
+fn a_killed_sweep_resumes_to_the_same_file() {
+    let dir = scratch("sweep_kill");
+    let study = dir.join("mc.toml");
+    std::fs::write(
+        &study,
+        format!(
+            "[study]\nfmu = {:?}\nstep = 0.01\n{RELAXED_MONTE_CARLO}",
+            cylinder_fmu().display().to_string()
+        ),
+    )
+    .unwrap();
+    let reference = dir.join("reference.csv");
+    sweep_ok(&[
+        os(&study),
+        "--jobs".as_ref(),
+        "1".as_ref(),
+        "--out".as_ref(),
+        os(&reference),
+    ]);
+    let reference = std::fs::read_to_string(&reference).unwrap();
+    assert_eq!(reference.lines().count(), 13);
+
+    // SIGKILL on 2 threads once a row is in: no handler runs, the file keeps the rows
+    // streamed so far (in the order they finished).
+    let killed = dir.join("killed.csv");
+    let mut child = Command::new(trrex_e2e::trrex_bin())
+        .current_dir(root())
+        .args([
+            "sweep".as_ref(),
+            os(&study),
+            "--jobs".as_ref(),
+            "2".as_ref(),
+            "--out".as_ref(),
+            os(&killed),
+        ])
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    assert!(
+        wait_for_a_row(&killed, Duration::from_secs(60)),
+        "no row appeared"
+    );
+    child.kill().unwrap(); // SIGKILL
+    let status = child.wait().unwrap();
+    assert_eq!(
+        std::os::unix::process::ExitStatusExt::signal(&status),
+        Some(9)
+    );
+    let partial = rows(&killed);
+    assert!(
+        !partial.is_empty() && partial.len() < 12,
+        "{} rows",
+        partial.len()
+    );
+    for row in &partial {
+        let line = reference
+            .lines()
+            .find(|l| l.ends_with(&format!(",{}", row["key"])))
+            .unwrap_or_else(|| panic!("{row:?} is not a row of the reference"));
+        assert!(line.starts_with(&format!("{},", row["case"])), "{line}");
+    }
+    // A kill in the middle of a write would leave the last line cut short, here inside its
+    // key: that row is dropped and its case runs again.
+    let mut text = std::fs::read_to_string(&killed).unwrap();
+    text.truncate(text.len() - 4);
+    std::fs::write(&killed, &text).unwrap();
+    let log = sweep_ok(&[
+        os(&study),
+        "--jobs".as_ref(),
+        "2".as_ref(),
+        "--out".as_ref(),
+        os(&killed),
+    ]);
+    let kept = partial.len() - 1;
+    if kept > 0 {
+        assert!(
+            log.contains(&format!("{kept} from the result file, {} run", 12 - kept)),
+            "{log}"
+        );
+    } else {
+        assert!(log.contains("12 run on 2 threads"), "{log}");
+    }
+    assert_eq!(reference, std::fs::read_to_string(&killed).unwrap());
+}
+
 /// A study file in `dir` over the cylinder FMU, with `body` after its `[study]` table.
 fn cylinder_study(dir: &Path, body: &str) -> PathBuf {
     let path = dir.join("study.toml");
@@ -236,19 +345,30 @@ fn cylinder_study(dir: &Path, body: &str) -> PathBuf {
     path
 }
 
+/// A study of four cases, three failing in different ways: a parameter out of range (a slope
+/// of 100 deg), a mission script that throws in `init`, and a run past the study's per-case
+/// wall-time limit (the script burns about 5 ms of rhai per step for 200 steps, against a
+/// 0.3 s timeout; the good case takes a few ms even on a loaded machine).
+fn failing_study(dir: &Path) -> PathBuf {
+    std::fs::write(
+        dir.join("boom.rhai"),
+        "fn init(sim) {\n    if case_values().boom { throw \"boom at start\"; }\n}\n\
+         fn on_step(sim) {\n    if case_values().slow { let i = 0; while i < 50000 { i += 1; } }\n}\n",
+    )
+    .unwrap();
+    cylinder_study(
+        dir,
+        "script = \"boom.rhai\"\ntimeout = 0.3\n[cases]\n\
+         zip = { slope_deg = [0.0, 100.0, 0.0, 0.0], boom = [false, false, true, false], \
+         slow = [false, false, false, true] }\n\
+         [derive]\nbeta = 'rad(slope_deg)'\n[metrics]\nx_end = 'final(\"x\")'\n",
+    )
+}
+
 #[test]
 fn failing_cases_are_rows_with_their_message() {
     let dir = scratch("sweep_failures");
-    std::fs::write(
-        dir.join("boom.rhai"),
-        "fn init(sim) {\n    if case_values().boom { throw \"boom at start\"; }\n}\nfn on_step(sim) {}\n",
-    )
-    .unwrap();
-    let study = cylinder_study(
-        &dir,
-        "script = \"boom.rhai\"\n[cases]\ngrid = { slope_deg = [0.0, 100.0], boom = [false, true] }\n\
-         [derive]\nbeta = 'rad(slope_deg)'\n[metrics]\nx_end = 'final(\"x\")'\n",
-    );
+    let study = failing_study(&dir);
     let out = dir.join("r.csv");
     let log = sweep_ok(&[os(&study), "--out".as_ref(), os(&out)]);
     assert!(log.contains("3 failed"), "{log}");
@@ -260,24 +380,85 @@ fn failing_cases_are_rows_with_their_message() {
         r[0]
     );
     assert!(
-        r[1]["error"].contains("boom.rhai:2:") && r[1]["error"].contains("boom at start"),
+        r[1]["error"].contains("cannot set 'trrex_cylinder.beta'")
+            && r[1]["error"].contains("outside its range"),
         "{:?}",
         r[1]
     );
-    for row in &r[2..] {
-        assert!(
-            row["error"].contains("cannot set 'trrex_cylinder.beta'")
-                && row["error"].contains("outside its range"),
-            "{row:?}"
-        );
-        assert!(row["x_end"].is_empty());
+    assert!(
+        r[2]["error"].contains("boom.rhai:2:") && r[2]["error"].contains("boom at start"),
+        "{:?}",
+        r[2]
+    );
+    assert!(
+        r[3]["error"].starts_with("timeout: the run took more than 0.3 s of wall time"),
+        "{:?}",
+        r[3]
+    );
+    for row in &r[1..] {
+        assert!(row["x_end"].is_empty(), "{row:?}");
     }
+}
+
+#[test]
+fn progress_shows_cases_failures_and_time_left() {
+    let dir = scratch("sweep_progress");
+    let study = failing_study(&dir);
+    // Without a terminal (a log, a Slurm job): lines, here one per finished case but the last.
+    let out = dir.join("lines.csv");
+    let log = sweep_ok(&[
+        os(&study),
+        "--jobs".as_ref(),
+        "1".as_ref(),
+        "--progress-every".as_ref(),
+        "0".as_ref(),
+        "--out".as_ref(),
+        os(&out),
+    ]);
+    let lines: Vec<&str> = log.lines().filter(|l| l.contains("/4 cases")).collect();
+    assert_eq!(lines.len(), 3, "{log}");
+    for (k, (line, failed)) in lines.iter().zip([0, 1, 2]).enumerate() {
+        let want = format!("trrex sweep: {}/4 cases, {failed} failed, ", k + 1);
+        assert!(
+            line.starts_with(&want) && line.ends_with(" s left"),
+            "{line}"
+        );
+    }
+    // On a terminal: the bar, redrawn as cases finish (run under a pseudo-terminal by
+    // util-linux `script`, with CI unset since CI logs get no bar).
+    let out = dir.join("bar.csv");
+    let cmd = format!(
+        "'{}' sweep '{}' --jobs 1 --out '{}'",
+        trrex_e2e::trrex_bin().display(),
+        study.display(),
+        out.display()
+    );
+    let o = output(
+        Command::new("script")
+            .args(["-qec", &cmd, "/dev/null"])
+            .env_remove("CI")
+            .current_dir(root()),
+    );
+    let screen = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", text(&o));
+    for needle in [
+        "0/4 cases, 0 failed",
+        "4/4 cases, 3 failed",
+        " left",
+        "\u{1b}[",
+    ] {
+        assert!(
+            screen.contains(needle),
+            "{needle:?} missing from {screen:?}"
+        );
+    }
+    assert_eq!(rows(&out).len(), 4);
 }
 
 #[test]
 fn bad_study_files_are_refused_before_anything_runs() {
     let dir = scratch("sweep_bad");
-    let cases: [(&str, &str); 9] = [
+    let cases: [(&str, &str); 16] = [
         ("[cases]\ngrid = { Crr = \"low\" }\n", "study.toml:6:16: key `cases.grid.Crr`: expected a list"),
         ("[parameters]\nCrr = \"low\"\n", "study.toml:6:1: key `parameters.Crr`: 'Crr': the variable is Real, and low is a string"),
         ("[parameters]\ncontroller = 1.5\n", "study.toml:6:1: key `parameters.controller`: 'controller': the variable is Integer"),
@@ -287,7 +468,28 @@ fn bad_study_files_are_refused_before_anything_runs() {
         ("[search]\nparameter = \"beta\"\ngoal = \"max\"\nstart = 0.1\nstep = 0.1\nlimit = 0.0\nresolution = 0.01\npredicate = 'true'\n", "study.toml:10:9: key `search.limit`"),
         ("[search]\nparameter = \"beta\"\ngoal = \"max\"\nstart = 0.0\nstep = 0.1\nlimit = 1.0\nresolution = 0.01\npredicate = 'final(\"x\")'\n", "study.toml:12:13: key `search.predicate`: the predicate must give true or false"),
         ("[metric]\nv = '1'\n", "study.toml:5:2: key `metric`: unknown field `metric`"),
+        ("stop_tme = 1.0\n", "study.toml:5:1: key `study.stop_tme`: unknown field `stop_tme`, expected one of"),
+        ("timeout = \"60\"\n", "study.toml:5:11: key `study.timeout`: invalid type: string \"60\", expected"),
+        ("script = \"nope.rhai\"\n", "study.toml:5:10: key `study.script`: cannot read"),
+        ("[cases.random]\nsamples = 3\nseed = 1\nCrr = { gauss = [0.1, 0.01] }\n", "study.toml:8:7: key `cases.random.Crr`: unknown distribution `gauss`: use uniform"),
+        ("[cases.random]\nsamples = 3\nseed = 1\nCrr = { normal = [0.1, -0.01] }\n", "study.toml:8:7: key `cases.random.Crr`: `normal` needs sd > 0, got -0.01"),
+        ("[cases.random]\nsamples = 3\nCrr = { uniform = [0.01, 0.05] }\n", "study.toml:6:1: key `cases.random`: `seed` is required"),
+        ("fmu = \"no/such.fmu\"\n", "study.toml:5:1: key `study.fmu`: duplicate key"),
     ];
+    let missing_fmu = dir.join("missing_fmu.toml");
+    std::fs::write(
+        &missing_fmu,
+        "[study]\nfmu = \"no/such.fmu\"\nstop_time = 1.0\n",
+    )
+    .unwrap();
+    let o = output(trrex().args(["sweep".as_ref(), os(&missing_fmu)]));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("missing_fmu.toml:2:7: key `study.fmu`: cannot load ")
+            && err.contains("no/such.fmu: No such file"),
+        "{err}"
+    );
     for (body, expected) in cases {
         let study = cylinder_study(&dir, body);
         let out = dir.join("never.csv");

@@ -292,11 +292,11 @@ fn dist(value: &toml::Value) -> Result<Dist, String> {
             Dist::Uniform(v[0], v[1])
         }
         "normal" => {
-            let v = nums(2)?;
+            let v = positive_sd(kind, nums(2)?)?;
             Dist::Normal(Normal::new(v[0], v[1]).map_err(|e| bad(&e))?)
         }
         "lognormal" => {
-            let v = nums(2)?;
+            let v = positive_sd(kind, nums(2)?)?;
             Dist::LogNormal(LogNormal::new(v[0], v[1]).map_err(|e| bad(&e))?)
         }
         "triangular" => {
@@ -323,6 +323,16 @@ fn dist(value: &toml::Value) -> Result<Dist, String> {
             ))
         }
     })
+}
+
+/// `[mean, sd]` with sd > 0 (rand_distr takes a negative sd and mirrors the samples, which
+/// hides a typo; a zero sd is a constant, which belongs in `[parameters]`).
+fn positive_sd(kind: &str, v: Vec<f64>) -> Result<Vec<f64>, String> {
+    if v[1] > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("`{kind}` needs sd > 0, got {}", v[1]))
+    }
 }
 
 fn random(table: &SpannedTable, src: &Source) -> Result<CaseTable, MasterError> {
@@ -474,6 +484,21 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("`samples` is required"), "{e}");
+        for (dist, why) in [
+            ("normal = [0.5, -0.05]", "`normal` needs sd > 0, got -0.05"),
+            ("lognormal = [0.0, 0]", "`lognormal` needs sd > 0, got 0"),
+            ("triangular = [0.0, 2.0, 1.0]", "`triangular`:"),
+        ] {
+            let e = cases(&format!(
+                "[cases.random]\nsamples = 2\nseed = 1\nx = {{ {dist} }}\n"
+            ))
+            .unwrap_err()
+            .to_string();
+            assert!(
+                e.contains(&format!(":4:5: key `cases.random.x`: {why}")),
+                "{e}"
+            );
+        }
         let e = cases("[cases]\nzip = { a = [1] }\ngrid = { a = [2] }\n")
             .unwrap_err()
             .to_string();

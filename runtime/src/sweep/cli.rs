@@ -47,6 +47,10 @@ pub struct SweepArgs {
     /// Show the mission scripts' messages (labelled by case).
     #[arg(long)]
     pub verbose: bool,
+    /// Without a terminal (a log file, a Slurm job): seconds between progress lines
+    /// (cases done, failures, time left); 0: a line per finished case.
+    #[arg(long, value_name = "SECONDS", default_value_t = 10.0)]
+    pub progress_every: f64,
     /// Write a Slurm array job (one task per shard) and a dependent merge job, instead of
     /// running the study here.
     #[arg(long)]
@@ -136,6 +140,14 @@ pub fn main(args: SweepArgs) -> Result<i32, MasterError> {
         restart: args.restart,
         retry_failed: args.retry_failed,
         progress: true,
+        progress_interval: std::time::Duration::try_from_secs_f64(args.progress_every).map_err(
+            |_| {
+                MasterError::Config(format!(
+                    "--progress-every {}: expected seconds ≥ 0",
+                    args.progress_every
+                ))
+            },
+        )?,
         verbose: args.verbose,
         ..SweepOptions::default()
     };

@@ -89,12 +89,13 @@ pub fn write_sorted(path: &Path, header: &[String], rows: &mut [Row]) -> Result<
 }
 
 /// Reads a result file: its header and rows. A last row cut short (the process was killed
-/// while writing it) is dropped; any other malformed row is an error.
+/// while writing it: too few cells, or no line end after it, which would leave a key cut
+/// short) is dropped; any other malformed row is an error.
 pub fn read(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>), MasterError> {
+    let bytes = std::fs::read(path).map_err(|e| io(path, e))?;
     let mut reader = csv::ReaderBuilder::new()
         .flexible(true)
-        .from_path(path)
-        .map_err(|e| io(path, e))?;
+        .from_reader(bytes.as_slice());
     let header: Vec<String> = reader
         .headers()
         .map_err(|e| io(path, e))?
@@ -120,6 +121,10 @@ pub fn read(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>), MasterError>
             continue;
         }
         rows.push(r.iter().map(String::from).collect());
+    }
+    // Every row this module writes ends with a line end.
+    if short.is_none() && !rows.is_empty() && !bytes.ends_with(b"\n") {
+        rows.pop();
     }
     Ok((header, rows))
 }
@@ -313,6 +318,12 @@ mod tests {
         std::fs::write(&path, "case,v,key\n0,1,a\n1,2").unwrap();
         let (_, rows) = read(&path).unwrap();
         assert_eq!(rows.len(), 1);
+        // Cut inside the key: as many cells as the header, but no line end.
+        std::fs::write(&path, "case,v,key\n0,1,a\n1,2,b7f").unwrap();
+        let (_, rows) = read(&path).unwrap();
+        assert_eq!(rows, [["0", "1", "a"]]);
+        std::fs::write(&path, "case,v,key\n0,1,a\n1,2,b7f\n").unwrap();
+        assert_eq!(read(&path).unwrap().1.len(), 2);
         std::fs::write(&path, "case,v,key\n0,1\n1,2,b\n").unwrap();
         assert!(
             read(&path).is_err(),

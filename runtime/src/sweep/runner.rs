@@ -95,6 +95,9 @@ pub struct SweepOptions {
     pub retry_failed: bool,
     /// Show progress on stderr (a bar on a terminal, a line now and then otherwise).
     pub progress: bool,
+    /// Without a terminal (a log file, a Slurm job): at most one progress line per this
+    /// interval [default: 10 s; zero: a line per finished case].
+    pub progress_interval: Duration,
     /// Print the mission scripts' messages, labelled by case.
     pub verbose: bool,
     /// Set it (e.g. on Ctrl-C) to stop: running cases stop at their next communication point
@@ -111,6 +114,7 @@ impl Default for SweepOptions {
             restart: false,
             retry_failed: false,
             progress: false,
+            progress_interval: Duration::from_secs(10),
             verbose: false,
             interrupt: Arc::new(AtomicBool::new(false)),
         }
@@ -180,7 +184,11 @@ pub fn run(study: &Study, opts: &SweepOptions) -> Result<SweepOutcome, MasterErr
         .filter(|&i| mine(i) && !done.contains(&i))
         .collect();
     let jobs = jobs(study, opts);
-    let progress = Progress::new(todo.len(), kept.len(), opts.progress);
+    let progress = Progress::new(
+        todo.len(),
+        kept.len(),
+        opts.progress.then_some(opts.progress_interval),
+    );
     let appender = Mutex::new(appender);
     let fresh = Mutex::new(Vec::with_capacity(todo.len()));
     let write_error = Mutex::new(None);
@@ -292,10 +300,11 @@ fn case_row(study: &Study, i: usize, ctl: &CaseControl<'_>) -> Option<Row> {
 }
 
 /// Cases done, failures and the time left, on stderr: an indicatif bar on a terminal (not in
-/// CI), else a line at most every 10 s (Slurm logs).
+/// CI), else a line at most once per interval (log files, Slurm jobs).
 struct Progress {
     bar: Option<indicatif::ProgressBar>,
-    lines: bool,
+    /// Without a terminal: the interval between lines.
+    lines: Option<Duration>,
     total: usize,
     done: AtomicUsize,
     failed: AtomicUsize,
@@ -304,7 +313,10 @@ struct Progress {
 }
 
 impl Progress {
-    fn new(total: usize, resumed: usize, enabled: bool) -> Self {
+    /// Progress over `total` cases to run; `interval`: shown (lines at most this often
+    /// without a terminal), `None`: silent.
+    fn new(total: usize, resumed: usize, interval: Option<Duration>) -> Self {
+        let enabled = interval.is_some();
         let terminal = std::io::stderr().is_terminal() && std::env::var_os("CI").is_none();
         let bar = (enabled && terminal && total > 0).then(|| {
             let bar = indicatif::ProgressBar::new(total as u64);
@@ -321,7 +333,7 @@ impl Progress {
         }
         Self {
             bar,
-            lines: enabled && !terminal,
+            lines: interval.filter(|_| !terminal),
             total,
             done: AtomicUsize::new(0),
             failed: AtomicUsize::new(0),
@@ -337,9 +349,9 @@ impl Progress {
             bar.set_message(format!("{f} failed"));
             bar.inc(1);
         }
-        if self.lines {
+        if let Some(interval) = self.lines {
             let mut last = lock(&self.last_line);
-            if n < self.total && last.elapsed() > Duration::from_secs(10) {
+            if n < self.total && last.elapsed() >= interval {
                 *last = Instant::now();
                 let t = self.started.elapsed().as_secs_f64();
                 let left = t / n as f64 * (self.total - n) as f64;
