@@ -11,6 +11,8 @@
 //! - failing cases (a parameter out of range, a script that throws, a run past the per-case
 //!   timeout) are rows with their message, the others run;
 //! - progress: lines in a log, a bar on a terminal, with cases done, failures, time left;
+//! - slope searches on the rover FMU (`trrex.fmu`) agree with single `trrex simulate` runs
+//!   at the slope found and at the closest slope that failed;
 //! - bad study files are refused, naming file, line and key, before anything runs;
 //! - `--slurm` writes an array job and a dependent merge job, `--submit` submits them.
 
@@ -332,6 +334,116 @@ fn a_killed_sweep_resumes_to_the_same_file() {
         assert!(log.contains("12 run on 2 threads"), "{log}");
     }
     assert_eq!(reference, std::fs::read_to_string(&killed).unwrap());
+}
+
+/// `target/fmu/trrex.fmu`, packaged with the cylinder's FMU by `cargo xtask fmu`.
+fn rover_fmu() -> PathBuf {
+    let fmu = cylinder_fmu().with_file_name("trrex.fmu");
+    assert!(
+        fmu.is_file(),
+        "{} is missing: run cargo xtask fmu",
+        fmu.display()
+    );
+    fmu
+}
+
+/// The final x (m) of a single `trrex simulate` run of the rover, and whether it stalled.
+fn rover_run(dir: &Path, name: &str, parameter_set: &str, beta: &str) -> (f64, bool) {
+    let csv = dir.join(format!("{name}.csv"));
+    let o = output(trrex().args([
+        "simulate".as_ref(),
+        os(&rover_fmu()),
+        "--stop-time".as_ref(),
+        "20".as_ref(),
+        "--step".as_ref(),
+        "0.01".as_ref(),
+        "--param".as_ref(),
+        format!("parameterSet={parameter_set}").as_ref(),
+        "--param".as_ref(),
+        "actuate=true".as_ref(),
+        "--param".as_ref(),
+        format!("beta={beta}").as_ref(),
+        "--out".as_ref(),
+        os(&csv),
+    ]));
+    assert!(o.status.success(), "{}", text(&o));
+    let t = trrex_e2e::Table::read(&csv).unwrap();
+    let x = *t.col("x").last().unwrap();
+    (x, t.col("stalled").iter().any(|&s| s > 0.5))
+}
+
+#[test]
+fn rover_slope_searches_agree_with_single_runs() {
+    // The shape of the sphere's parametric study I (steepest slope per design and terrain)
+    // on trrex.fmu: designs A1 and C1 on terrains I and III, end-over-end gait.
+    let dir = scratch("sweep_rover");
+    let study = dir.join("slope.toml");
+    std::fs::write(
+        &study,
+        format!(
+            "[study]\nfmu = {:?}\nstop_time = 20.0\nstep = 0.01\n{}",
+            rover_fmu().display().to_string(),
+            r#"
+[parameters]
+actuate = true
+[cases]
+grid = { design = ["a", "c"], terrain = ["I", "III"] }
+[derive]
+parameterSet = '`chassis_${design}.toml,legs_${design}1.toml,terrain_${terrain}.toml`'
+beta = 'rad(slope_deg)'
+[search]
+parameter = "slope_deg"
+goal = "max"
+start = 0.0
+step = 2.0
+limit = 40.0
+resolution = 0.25
+predicate = 'final("x") > 1.0 && rise("stalled") == ()'
+[metrics]
+x_m = 'final("x")'
+"#
+        ),
+    )
+    .unwrap();
+    let out = dir.join("r.csv");
+    sweep_ok(&[
+        os(&study),
+        "--jobs".as_ref(),
+        "2".as_ref(),
+        "--out".as_ref(),
+        os(&out),
+    ]);
+    let r = rows(&out);
+    assert_eq!(r.len(), 4);
+    let mut bracketed = 0;
+    for (i, row) in r.iter().enumerate() {
+        assert!(row["error"].is_empty(), "{row:?}");
+        let failed_at = num(row, "failed_at");
+        // The closest slope that failed does fail on its own.
+        let (x, stalled) = rover_run(
+            &dir,
+            &format!("fail{i}"),
+            &row["parameterSet"],
+            &failed_at.to_radians().to_string(),
+        );
+        assert!(x <= 1.0 || stalled, "{row:?}: climbs at {failed_at} deg");
+        if row["search"] == "fails at start" {
+            assert!(
+                row["max_slope_deg"].is_empty() && failed_at == 0.0,
+                "{row:?}"
+            );
+            continue;
+        }
+        assert_eq!(row["search"], "bracketed", "{row:?}");
+        bracketed += 1;
+        let found = num(row, "max_slope_deg");
+        assert!(failed_at > found && failed_at - found <= 0.25, "{row:?}");
+        // The slope found climbs on its own, to the same final x as the sweep's metric.
+        let (x, stalled) = rover_run(&dir, &format!("ok{i}"), &row["parameterSet"], &row["beta"]);
+        assert!(x > 1.0 && !stalled, "{row:?}");
+        assert_eq!(x, num(row, "x_m"), "{row:?}");
+    }
+    assert!(bracketed > 0, "no search was bracketed: {r:?}");
 }
 
 /// A study file in `dir` over the cylinder FMU, with `body` after its `[study]` table.
