@@ -336,15 +336,9 @@ fn a_killed_sweep_resumes_to_the_same_file() {
     assert_eq!(reference, std::fs::read_to_string(&killed).unwrap());
 }
 
-/// `target/fmu/trrex.fmu`, packaged with the cylinder's FMU by `cargo xtask fmu`.
+/// `target/fmu/trrex.fmu`, fresh.
 fn rover_fmu() -> PathBuf {
-    let fmu = cylinder_fmu().with_file_name("trrex.fmu");
-    assert!(
-        fmu.is_file(),
-        "{} is missing: run cargo xtask fmu",
-        fmu.display()
-    );
-    fmu
+    trrex_e2e::packaged_fmu("trrex", "fmu/trrex")
 }
 
 /// The final x (m) of a single `trrex simulate` run of the rover, and whether it stalled.
