@@ -13,36 +13,13 @@
 
 use std::collections::HashMap;
 use std::path::PathBuf;
-use std::process::Command;
 
-use trrex_e2e::{output, root, scratch, target, text, trrex, Table};
+use trrex_e2e::{output, packaged_fmu, root, scratch, text, trrex, Table};
 
-/// `target/fmu/tracked.fmu` (packaged by `cargo xtask fmu`, which `cargo xtask test` runs
-/// first; built here if missing).
+/// `target/fmu/tracked.fmu`, repackaged when older than its sources (a stale FMU is never
+/// tested; see `trrex_e2e::packaged_fmu`).
 fn tracked_fmu() -> PathBuf {
-    let fmu = target().join("fmu").join("tracked.fmu");
-    if !fmu.exists() {
-        let status = Command::new(std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into()))
-            .current_dir(root())
-            .args([
-                "run",
-                "--release",
-                "-p",
-                "xtask",
-                "--",
-                "fmu",
-                "--only",
-                "tracked",
-            ])
-            .env("CARGO_TARGET_DIR", target().join("e2e-nested"))
-            .status()
-            .expect("cannot start cargo to package tracked.fmu");
-        assert!(
-            status.success() && fmu.exists(),
-            "cargo xtask fmu --only tracked failed"
-        );
-    }
-    fmu
+    packaged_fmu("tracked", "fmu/tracked")
 }
 
 fn vehicle() -> PathBuf {
