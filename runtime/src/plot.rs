@@ -6,6 +6,9 @@
 //!
 //! Values are shown in the variable's display unit when the model declares one (an angle in
 //! `rad` with display unit `deg` is plotted in degrees), the axis label says which unit.
+//!
+//! A recording with Real columns `x` and `y` (a rover's position, e.g. `trrex.fmu`) gets a first
+//! panel with its path, y against x on equal scales, start and end marked.
 
 use std::path::Path;
 
@@ -250,13 +253,24 @@ fn series_points(time: &[f64], values: Vec<f64>, discrete: bool) -> Vec<(f64, f6
     pts
 }
 
+/// The Real columns `x` and `y`, drawn as a path panel when both were recorded.
+fn path_columns(rec: &Recording) -> Option<(usize, usize)> {
+    let find = |n: &str| rec.columns.iter().position(|c| c.name == n && !c.boolean);
+    Some((find("x")?, find("y")?))
+}
+
+/// Pixel height of the path panel.
+const PATH_HEIGHT: u32 = 2 * PANEL_HEIGHT;
+
 /// Writes the recorded variables against time to an SVG file.
 pub fn plot_svg(rec: &Recording, path: &Path, title: &str) -> Result<(), MasterError> {
     if rec.columns.is_empty() || rec.time.is_empty() {
         return Err(MasterError::Results("nothing was recorded to plot".into()));
     }
     let panels = panels(rec);
-    let height = PANEL_HEIGHT * panels.len() as u32 + 40;
+    let track = path_columns(rec);
+    let track_height = if track.is_some() { PATH_HEIGHT } else { 0 };
+    let height = PANEL_HEIGHT * panels.len() as u32 + track_height + 40;
     let root = SVGBackend::new(path, (WIDTH, height)).into_drawing_area();
     let err = |e: &dyn std::fmt::Display| {
         MasterError::Results(format!("plotting {}: {e}", path.display()))
@@ -265,6 +279,14 @@ pub fn plot_svg(rec: &Recording, path: &Path, title: &str) -> Result<(), MasterE
     let root = root
         .titled(title, ("sans-serif", 22))
         .map_err(|e| err(&e))?;
+    let root = match track {
+        Some((ix, iy)) => {
+            let (top, rest) = root.split_vertically(track_height);
+            draw_track(rec, (ix, iy), &top).map_err(|e| err(&e))?;
+            rest
+        }
+        None => root,
+    };
     let areas = root.split_evenly((panels.len(), 1));
     let (t0, t1) = time_range(&rec.time);
     for (panel, area) in panels.iter().zip(areas.iter()) {
@@ -345,6 +367,65 @@ fn legend_corner(
         }
     }
     best.1
+}
+
+/// The path panel: y against x with one metre the same length on both axes.
+fn draw_track<DB: DrawingBackend>(
+    rec: &Recording,
+    (ix, iy): (usize, usize),
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let pts: Vec<(f64, f64)> = rec.values[ix]
+        .iter()
+        .zip(&rec.values[iy])
+        .map(|(&x, &y)| (x, y))
+        .filter(|(x, y)| x.is_finite() && y.is_finite())
+        .collect();
+    let (x0, x1) = value_range(pts.iter().map(|p| p.0));
+    let (y0, y1) = value_range(pts.iter().map(|p| p.1));
+    // widen the shorter span so that both axes have the same metres per pixel
+    let (w, h) = area.dim_in_pixel();
+    let (w, h) = (
+        f64::from(w.saturating_sub(100).max(1)),
+        f64::from(h.saturating_sub(60).max(1)),
+    );
+    let per_px = ((x1 - x0) / w).max((y1 - y0) / h);
+    let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
+    let (hx, hy) = (0.5 * per_px * w, 0.5 * per_px * h);
+    let mut chart = ChartBuilder::on(area)
+        .margin(12)
+        .x_label_area_size(36)
+        .y_label_area_size(70)
+        .build_cartesian_2d(cx - hx..cx + hx, cy - hy..cy + hy)?;
+    chart
+        .configure_mesh()
+        .x_desc("x [m]")
+        .y_desc("y [m]")
+        .label_style(("sans-serif", 13))
+        .axis_desc_style(("sans-serif", 15))
+        .draw()?;
+    let blue = Palette99::pick(0).to_rgba();
+    chart
+        .draw_series(LineSeries::new(decimate(pts.clone()), blue.stroke_width(2)))?
+        .label("path")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], blue.stroke_width(2)));
+    let ends = [pts.first().copied(), pts.last().copied()];
+    for (p, (name, color)) in ends.into_iter().zip([("start", GREEN), ("end", RED)]) {
+        if let Some(p) = p {
+            chart
+                .draw_series(std::iter::once(Circle::new(p, 5, color.filled())))?
+                .label(name)
+                .legend(move |(x, y)| Circle::new((x + 9, y), 5, color.filled()));
+        }
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperLeft)
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 13))
+        .draw()?;
+    Ok(())
 }
 
 fn draw_panel<DB: DrawingBackend>(
@@ -433,6 +514,28 @@ mod tests {
         );
         assert_eq!(p[1].series.iter().map(|s| s.0).collect::<Vec<_>>(), [1, 3]);
         assert!((p[0].scale.0 - 57.29577951308232).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_recording_with_x_and_y_gets_a_path_panel() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut rec = Recording::default();
+        rec.begin(&[col("x", Some("m"), false), col("y", Some("m"), false)])
+            .unwrap();
+        for k in 0..50 {
+            let t = k as f64 * 0.1;
+            rec.row(t, &[t, 0.1 * t * t]).unwrap();
+        }
+        assert_eq!(path_columns(&rec), Some((0, 1)));
+        let p = dir.path().join("path.svg");
+        plot_svg(&rec, &p, "path").unwrap();
+        let svg = std::fs::read_to_string(&p).unwrap();
+        assert!(svg.contains("x [m]") && svg.contains("y [m]") && svg.contains("start"));
+        // no y column: no path panel
+        let mut rec = Recording::default();
+        rec.begin(&[col("x", Some("m"), false)]).unwrap();
+        rec.row(0.0, &[0.0]).unwrap();
+        assert_eq!(path_columns(&rec), None);
     }
 
     #[test]

@@ -127,6 +127,13 @@ impl ModeState {
         }
     }
 
+    /// Sets the steering side of the mode's built-in actuation (+1 left, −1 right, 0 straight).
+    pub fn set_steer(&mut self, side: i32) {
+        match self {
+            ModeState::Rolling(r) => r.set_steer(side),
+        }
+    }
+
     /// Starts or stops the mode's built-in actuation.
     pub fn set_actuate(&mut self, on: bool) {
         match self {

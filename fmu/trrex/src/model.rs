@@ -28,6 +28,7 @@ pub struct TrrexFmu {
     params: ParamLayers,
     leg_cmd: [f64; 8],
     actuate: bool,
+    steer: i32,
     state: Option<ModeState>,
     /// Experiment start time, s: the model clock starts at 0 there.
     start_time: f64,
@@ -53,7 +54,12 @@ impl TrrexFmu {
 
     fn rebuild(&mut self) -> Result<(), String> {
         self.cache.set(None);
-        match Rolling::build(self.params.effective(), self.leg_cmd, self.actuate) {
+        match Rolling::build(
+            self.params.effective(),
+            self.leg_cmd,
+            self.actuate,
+            self.steer,
+        ) {
             Ok(r) => {
                 self.state = Some(ModeState::Rolling(Box::new(r)));
                 self.build_error = None;
@@ -112,6 +118,7 @@ impl FmuModel for TrrexFmu {
             params: ParamLayers::default(),
             leg_cmd: [0.0; 8],
             actuate: false,
+            steer: 0,
             state: None,
             start_time: 0.0,
             build_error: None,
@@ -177,6 +184,7 @@ impl FmuModel for TrrexFmu {
         match var.vr {
             vr::GAIT => return Ok(p.gait),
             vr::POSE => return Ok(p.pose),
+            vr::STEER => return Ok(self.steer),
             _ => {}
         }
         let o = self.outputs(var)?;
@@ -191,6 +199,14 @@ impl FmuModel for TrrexFmu {
     }
 
     fn set_integer(&mut self, var: &Variable, value: i32) -> Result<(), String> {
+        if var.vr == vr::STEER {
+            if let Some(s) = &mut self.state {
+                self.cache.set(None);
+                s.set_steer(value);
+            }
+            self.steer = value;
+            return Ok(());
+        }
         self.params.set(Override::Integer(var.vr, value))
     }
 

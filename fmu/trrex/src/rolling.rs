@@ -52,11 +52,12 @@ fn describe(e: &SphereError) -> String {
 
 impl Rolling {
     /// A simulation of `p` with the inputs given so far.
-    pub fn build(p: &Params, leg_cmd: [f64; 8], actuate: bool) -> Result<Self, String> {
+    pub fn build(p: &Params, leg_cmd: [f64; 8], actuate: bool, steer: i32) -> Result<Self, String> {
         let mut sim = Simulation::new(config(p)?).map_err(|e| describe(&e))?;
         for (j, cmd) in leg_cmd.into_iter().enumerate() {
             sim.set_leg_command(j, cmd).map_err(|e| describe(&e))?;
         }
+        sim.set_steer(steer);
         sim.set_actuate(actuate);
         Ok(Self { sim })
     }
@@ -85,6 +86,11 @@ impl Rolling {
     /// Commands leg `j` (0-based).
     pub fn set_leg_command(&mut self, j: usize, cmd: f64) -> Result<(), String> {
         self.sim.set_leg_command(j, cmd).map_err(|e| e.to_string())
+    }
+
+    /// Sets the gait's steering side.
+    pub fn set_steer(&mut self, side: i32) {
+        self.sim.set_steer(side);
     }
 
     /// Starts or stops the built-in gait.

@@ -47,6 +47,7 @@ pub mod vr {
     /// `leg[j].cmd` is `LEG_CMD + j - 1`.
     pub const LEG_CMD: u32 = 100;
     pub const ACTUATE: u32 = 108;
+    pub const STEER: u32 = 109;
     pub const X: u32 = 200;
     pub const Y: u32 = 201;
     pub const Z: u32 = 202;
@@ -221,6 +222,13 @@ fn build(d: &Params) -> Vec<Variable> {
         start: Start::Boolean(false),
         description: "the built-in gait runs while true",
         ..Variable::new("actuate", vr::ACTUATE, T::Boolean, C::Input)
+    });
+    t.push(Variable {
+        start: Start::Integer(0),
+        min: Some(-1.0),
+        max: Some(1.0),
+        description: "steering by the gait (controlled rolling): +1 turn left, -1 turn right, 0 straight; each pair then opens only its leg on the side to turn toward",
+        ..Variable::new("steer", vr::STEER, T::Integer, C::Input)
     });
     let m = Some("m");
     let ms = Some("m/s");

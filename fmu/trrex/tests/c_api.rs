@@ -216,7 +216,7 @@ fn the_fmu_adds_nothing_to_the_physics() {
     );
     unsafe { fmi2FreeInstance(c) };
     let p = params::Params::defaults();
-    let mut direct = rolling::Rolling::build(&p, [0.0; 8], true).unwrap();
+    let mut direct = rolling::Rolling::build(&p, [0.0; 8], true, 0).unwrap();
     let mut t = 0.0;
     let expected: Vec<[u64; 3]> = (0..300)
         .map(|_| {

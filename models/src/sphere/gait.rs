@@ -19,7 +19,14 @@
 //! `(u_C − u) − |u̇|·T_r ≤ 0` (one located event per group; T_r the actuator's time to close a
 //! fully open leg), so its legs are closed by the time they come round to the ground whatever
 //! the sphere did since the group opened. Whether they are is not assumed: the
-//! ground-interference monitor checks every leg's outline against the terrain.
+//! ground-interference monitor checks every leg's outline against the terrain. And because the
+//! angles assume the sphere upright on its rolling circle, a second rule watches the real
+//! geometry while the gait steers or the sphere leans (its gait axis more than 0.5° out of the
+//! terrain plane, as after a turn): a leg the gait holds open whose outline comes within a guard
+//! distance of the terrain (the distance its tip moves while the leg folds in) retracts its
+//! group at once — this is what keeps a sphere leaning in a turn from touching the ground with
+//! a leg. (Straight gaits stay upright and keep their windows alone: the guard there would
+//! close legs early and cost a quarter of case II's speed.)
 //!
 //! * **End-over-end** ([`GaitKind::EndOverEnd`]): `a = y_B`, `(e1, e2) = (z_B, x_B)`. The pair
 //!   (1,5) shifts the centre of mass along `+x_B` (group 1, ψ = 90°) and (3,7) along `−x_B`
@@ -149,6 +156,10 @@ pub struct GaitSetting {
     pub follow: Window,
     /// On the chassis, all four pairs.
     pub chassis: Window,
+    /// On the chassis while steering: a pair in this window (behind the top, reaching into its
+    /// `chassis` window, so the steering leg stays open until its pair closes) opens its leg on
+    /// the side to turn toward. Far from the ground: no retract rule.
+    pub steer: Window,
     /// Dynamic ranges: an open group retracts early enough to be closed at its close angle
     /// (the angle rolled during one retraction ahead of it).
     pub dynamic: bool,
@@ -159,6 +170,7 @@ impl GaitSetting {
     pub fn validate(&self) -> Result<(), crate::params::ParamError> {
         self.lead.validate("lead")?;
         self.follow.validate("follow")?;
+        self.steer.validate("steer")?;
         self.chassis.validate("chassis")
     }
 }
@@ -169,6 +181,8 @@ pub struct Gait {
     kind: GaitKind,
     controllers: [Controller; 2],
     slots: [[Option<(usize, usize)>; 4]; 2],
+    /// The controller opens legs only while steering (on the chassis: the steer window).
+    steer_only: [bool; 2],
     /// Retraction time T_r (s); 0 without dynamic ranges.
     retract_time: f64,
 }
@@ -192,12 +206,14 @@ impl Gait {
                     [None, groups[1], None, groups[3]],
                 ],
             ),
-            _ => ([setting.chassis, setting.chassis], [groups, [None; 4]]),
+            GaitKind::OnChassis => ([setting.chassis, setting.steer], [groups, groups]),
+            GaitKind::External => ([setting.chassis, setting.chassis], [[None; 4]; 2]),
         };
         Self {
             kind,
             controllers: windows.map(|w| Controller::new(w.controller(), 1.0)),
             slots,
+            steer_only: [false, kind == GaitKind::OnChassis],
             retract_time: if setting.dynamic {
                 retract_time.max(0.0)
             } else {
@@ -242,12 +258,28 @@ impl Gait {
         }
     }
 
-    /// Which legs the gait holds open now.
-    pub fn leg_commands(&self) -> [bool; 8] {
+    /// Which legs the gait holds open now, steering toward `steer` (+1 the left of the
+    /// direction of travel, −1 the right, 0 straight). A steering leg is the leg of a pair whose
+    /// opening moves the centre of mass toward that side (by the sign of its lateral shift
+    /// `lateral[j]`, m along the gait axis, which points left); the sphere leans and turns that
+    /// way like a wheel. On the chassis the steering legs open in the `steer` window, behind the
+    /// top, where they also slow the sphere (a slower sphere turns faster for the same lean),
+    /// and the pairs go on driving in theirs; end-over-end, each pair opens only its steering
+    /// leg.
+    pub fn leg_commands(&self, steer: i32, lateral: &[f64; 8]) -> [bool; 8] {
         let mut open = [false; 8];
+        let side = |j: usize| lateral[j] * f64::from(steer) > 0.0;
         for (c, ctrl) in self.controllers.iter().enumerate() {
             for (g, on) in ctrl.commands().iter().enumerate() {
-                if let (true, Some((a, b))) = (*on, self.slots[c][g]) {
+                let (true, Some((a, b))) = (*on, self.slots[c][g]) else {
+                    continue;
+                };
+                let single = steer != 0 && (side(a) || side(b));
+                if self.steer_only[c] || single {
+                    if single {
+                        open[if side(a) { a } else { b }] = true;
+                    }
+                } else {
                     open[a] = true;
                     open[b] = true;
                 }
@@ -266,7 +298,7 @@ impl Gait {
             ctrl.event_values(u, &mut gc[..n]);
             let open = ctrl.commands();
             for k in 0..4 {
-                gc[n + k] = if open[k] && self.retract_time > 0.0 {
+                gc[n + k] = if open[k] && self.retract_time > 0.0 && !self.steer_only[c] {
                     (ctrl.close_angle(k) - u) - rate.abs() * self.retract_time
                 } else {
                     1.0
@@ -301,6 +333,20 @@ impl Gait {
         self.retract_late(u, rate);
     }
 
+    /// Retracts the open group (of any controller) that holds leg `j` (0-based): its outline
+    /// came within the guard distance of the terrain.
+    pub fn retract_leg(&mut self, j: usize, phi: f64, rate: f64) {
+        let u = -phi;
+        for (c, ctrl) in self.controllers.iter_mut().enumerate() {
+            for (k, slot) in self.slots[c].iter().enumerate() {
+                let holds = slot.is_some_and(|(a, b)| a == j || b == j);
+                if holds && ctrl.commands()[k] {
+                    ctrl.on_event(2 * k + 1, u, rate);
+                }
+            }
+        }
+    }
+
     /// Closes every open group that can no longer retract in time (its retract event can only
     /// fire on a crossing, so a group opened when it is already too late is closed here, and
     /// one that has only just opened never moves out).
@@ -308,7 +354,12 @@ impl Gait {
         if self.retract_time <= 0.0 {
             return;
         }
-        for ctrl in &mut self.controllers {
+        for (ctrl, _) in self
+            .controllers
+            .iter_mut()
+            .zip(self.steer_only)
+            .filter(|(_, steer)| !steer)
+        {
             for k in 0..4 {
                 let late = (ctrl.close_angle(k) - u) - rate.abs() * self.retract_time <= 0.0;
                 if ctrl.commands()[k] && late {

@@ -147,7 +147,9 @@ const DEG: f64 = std::f64::consts::PI / 180.0;
 /// The gait setting shared by the case studies and the parametric studies (chosen once from a
 /// sweep over cases I and II; see the module docs). End-over-end: the lead pairs (1,5), (3,7)
 /// open 230° ahead of the contact and close 70° ahead of it, the follow pairs (4,6), (2,8)
-/// open 130° and close 80° ahead; on the chassis each pair opens 185° ahead and closes 72° ahead.
+/// open 130° and close 80° ahead; on the chassis each pair opens 185° ahead and closes 72° ahead,
+/// and while steering its steering leg opens 270° ahead (behind the top) and stays open into the
+/// pair's window (180°), closing with its pair.
 /// Dynamic ranges: the close angles move up by the angle rolled while a leg retracts.
 pub const SPHERE_GAIT: GaitSetting = GaitSetting {
     lead: Window {
@@ -161,6 +163,10 @@ pub const SPHERE_GAIT: GaitSetting = GaitSetting {
     chassis: Window {
         open: 185.0 * DEG,
         close: 72.0 * DEG,
+    },
+    steer: Window {
+        open: 270.0 * DEG,
+        close: 180.0 * DEG,
     },
     dynamic: true,
 };

@@ -64,8 +64,15 @@ const TURN: usize = SLIP + 6;
 /// Per leg: an open leg touches the terrain (its outline reaches it, or the contact enters its
 /// patch).
 const TOUCH: usize = SLIP + 7;
+/// Per leg the gait holds open: its outline comes within the guard distance of the terrain
+/// (the gait then retracts the leg's group, whatever its window says).
+const GUARD: usize = TOUCH + LEGS;
 /// Number of event functions.
-pub const EVENTS: usize = TOUCH + LEGS;
+pub const EVENTS: usize = GUARD + LEGS;
+
+/// Tilt of the gait axis out of the terrain plane (rad) beyond which the leg guard watches
+/// the gait's open legs (see [`super::gait`]).
+const LEAN: f64 = 0.5 * std::f64::consts::PI / 180.0;
 
 /// Quaternion-norm restoring rate (1/s): `q̇ += −λ_q (|q|² − 1) q` keeps |q| = 1 an attracting
 /// invariant of the integrated equations (the rotation itself always uses q/|q|).
@@ -180,6 +187,12 @@ struct Watch<'a> {
     monitors: &'a Monitors,
     config: &'a SphereConfig,
     stick_armed: bool,
+    /// Legs the gait holds open now.
+    gait_open: [bool; LEGS],
+    /// Farthest reach of an open leg's outline from B (m).
+    reach: f64,
+    /// Time a leg needs to close (s).
+    retract_time: f64,
 }
 
 /// The state-derived quantities most event functions share, computed once per evaluation.
@@ -230,7 +243,7 @@ impl Watch<'_> {
                     .stall_values(&self.config.monitor, -y[AZIM], pr.rate);
                 g[i - PROGRESS]
             }
-            _ => {
+            TOUCH..GUARD => {
                 let j = i - TOUCH;
                 let gamma = self.view.actuators[j].motion(t).0;
                 if gamma <= self.config.monitor.interference_tol {
@@ -238,7 +251,22 @@ impl Watch<'_> {
                 }
                 self.view.geom.touch_margin(j, gamma, &pr.p)
             }
+            _ => {
+                let j = i - GUARD;
+                if !self.gait_open[j] {
+                    return 1.0;
+                }
+                let gamma = self.view.actuators[j].motion(t).0;
+                self.view.geom.touch_margin(j, gamma, &pr.p) - self.guard(pr.rate)
+            }
         }
+    }
+
+    /// The guard distance (m): how much nearer the terrain a retracting leg's outline may come
+    /// while it closes, `|rate| r_tip T_r / 2` (its farthest point, at `r_tip` from B, moves at
+    /// most `|rate| r_tip` while the leg folds in) plus 2 cm.
+    fn guard(&self, rate: f64) -> f64 {
+        0.5 * rate.abs() * self.reach * self.retract_time + 0.02
     }
 }
 
@@ -293,6 +321,14 @@ pub struct Simulation {
     gait: Gait,
     inputs: [f64; LEGS],
     actuate: bool,
+    /// Steering side of the gait: +1 left, −1 right, 0 straight.
+    steer: i32,
+    /// Each leg's centre-of-mass shift when fully open along the gait axis (m, + left).
+    lateral: [f64; LEGS],
+    /// Farthest reach of a fully open leg's outline from B (m).
+    reach: f64,
+    /// Time a leg needs to close from fully open (s).
+    retract_time: f64,
     monitors: Monitors,
     events: u64,
     #[serde(skip, default = "empty_memo")]
@@ -314,12 +350,17 @@ impl Simulation {
         let actuators =
             std::array::from_fn(|j| LegActuator::new(config.actuator, t0, config.legs0[j]));
         let y0 = config.initial_state(&geom);
+        let retract_time = super::retract_time(&config.actuator);
+        let reach = (0..LEGS)
+            .flat_map(|j| geom.outline(j, config.actuator.opening_angle))
+            .map(|p| p.norm())
+            .fold(0.0, f64::max);
+        let axis = config.gait.axes()[2];
+        let lateral = std::array::from_fn(|j| {
+            (geom.leg_com(j, config.actuator.opening_angle) - geom.leg_com(j, 0.0)).dot(&axis)
+        });
         let mut sim = Self {
-            gait: Gait::new(
-                config.gait,
-                &config.gait_setting,
-                super::retract_time(&config.actuator),
-            ),
+            gait: Gait::new(config.gait, &config.gait_setting, retract_time),
             stepper: Dopri5::new(config.integrator.options(), t0, y0),
             geom,
             ground,
@@ -328,6 +369,10 @@ impl Simulation {
             stick_armed: false,
             inputs: config.legs0,
             actuate: false,
+            steer: 0,
+            lateral,
+            reach,
+            retract_time,
             monitors: Monitors::default(),
             events: 0,
             memo: empty_memo(),
@@ -439,6 +484,21 @@ impl Simulation {
         self.apply_commands();
     }
 
+    /// Sets the gait's steering side: +1 toward the left of the direction of travel, −1 toward
+    /// the right, 0 straight (only the sign counts; no effect without a running gait).
+    pub fn set_steer(&mut self, side: i32) {
+        let side = side.signum();
+        if side != self.steer {
+            self.steer = side;
+            self.apply_commands();
+        }
+    }
+
+    /// The gait's steering side now.
+    pub fn steer(&self) -> i32 {
+        self.steer
+    }
+
     /// Rolling rate about the gait axis, `−φ̇` (rad/s).
     pub fn rolling_rate(&self) -> f64 {
         let y = self.state();
@@ -449,10 +509,19 @@ impl Simulation {
         -azimuth_rate(&p, &w, &self.config.gait.axes())
     }
 
+    /// Whether the gait axis has tilted out of the terrain plane by more than [`LEAN`]: the
+    /// gait's angles then no longer say where the legs are relative to the ground.
+    fn leaning(&self) -> bool {
+        let y = self.state();
+        let q: Vector4<f64> = y.fixed_rows::<4>(QUAT).into();
+        let c = super::dynamics::rotation(&(q / q.norm()));
+        (c * self.config.gait.axes()[2]).z.abs() > LEAN.sin()
+    }
+
     /// Sends the effective command of every leg (gait or input, whichever is larger) to its
     /// actuator; a changed command restarts the integrator.
     fn apply_commands(&mut self) {
-        let gait = self.gait.leg_commands();
+        let gait = self.gait.leg_commands(self.steer, &self.lateral);
         let t = self.time();
         let mut changed = false;
         for ((actuator, by_gait), input) in self.actuators.iter_mut().zip(gait).zip(self.inputs) {
@@ -599,6 +668,17 @@ impl Simulation {
                     monitors: &self.monitors,
                     config: &self.config,
                     stick_armed: self.stick_armed,
+                    // only while steering or leaning: a sphere leaning in (or after) a turn
+                    // is what brings an open leg down early; upright gaits keep their windows
+                    gait_open: if self.config.gait_setting.dynamic
+                        && (self.steer != 0 || self.leaning())
+                    {
+                        self.gait.leg_commands(self.steer, &self.lateral)
+                    } else {
+                        [false; LEGS]
+                    },
+                    reach: self.reach,
+                    retract_time: self.retract_time,
                 };
                 self.stepper.advance(&mut sys, &watch, t_stop)?
             };
@@ -668,13 +748,19 @@ impl Simulation {
                 self.monitors.on_rollback(t);
                 self.stepper.restart();
             }
-            _ => {
+            TOUCH..GUARD => {
                 let j = index - TOUCH;
                 let gamma = self.actuators[j].motion(t).0;
                 if gamma > self.config.monitor.interference_tol {
                     self.monitors.on_interference(j, t);
                 }
                 self.stepper.restart();
+            }
+            _ => {
+                let rate = self.rolling_rate();
+                self.gait.retract_leg(index - GUARD, y[AZIM], rate);
+                self.stepper.restart();
+                self.apply_commands();
             }
         }
     }
