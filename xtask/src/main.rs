@@ -8,6 +8,7 @@
 //! - `test` — every test: fmt, clippy, packaging, `cargo test`, conformance.
 //! - `tracked` — the tracked vehicle's 14-DOF drivetrain: modes and a torque-step response.
 //! - `slurm` — `trrex sweep` on a one-node Slurm cluster started here (installs Slurm if missing).
+//! - `studies` — the spherical TRREx's parametric studies I and II through `trrex sweep`.
 
 mod bench;
 mod conformance;
@@ -15,6 +16,7 @@ mod demo;
 mod fmu;
 mod python;
 mod slurm;
+mod studies;
 mod test;
 mod tracked;
 mod workspace;
@@ -46,6 +48,8 @@ enum Task {
     Tracked(tracked::Args),
     /// Run the example studies on a one-node Slurm cluster started here; compare with local runs.
     Slurm(slurm::Args),
+    /// The sphere's parametric studies I and II via trrex sweep (target/studies/).
+    Studies(studies::Args),
 }
 
 fn main() {
@@ -59,6 +63,7 @@ fn main() {
         Task::Test(a) => test::run(&a),
         Task::Tracked(a) => tracked::run(&a),
         Task::Slurm(a) => slurm::run(&a),
+        Task::Studies(a) => studies::run(&a),
     };
     if let Err(e) = result {
         eprintln!("xtask: error: {e:#}");
