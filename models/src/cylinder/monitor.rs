@@ -12,8 +12,12 @@
 //!   commanded open while the contact is on its span.
 //! * **Stall** — while the controller actuates, the rover must keep rolling in its direction d.
 //!   Two events detect that it does not: (1) after some forward progress, the speed in the
-//!   rolling direction `d·θ̇` falls through zero — rolling stopped and the rover starts to roll back or rock, because the next
-//!   leg cannot contribute (a rover that rolls on never comes to rest); (2) creeping: the progress
+//!   rolling direction `d·θ̇` falls to [`REST_SPEED`] — rolling stopped (the rover comes to rest,
+//!   or starts to roll back or rock) because the next leg cannot contribute (a rover that rolls
+//!   on never comes to rest). The threshold is a speed, not zero, because a rover coming to rest
+//!   under the smoothed rolling resistance approaches θ̇ = 0 exponentially: whether θ̇ then dips
+//!   through zero is integrator round-off (±1e-12 rad/s), which would make the verdict depend
+//!   on the step sizes; (2) creeping: the progress
 //!   angle `u = d·θ` must gain `stall_progress` within `stall_time` (an event
 //!   `g = u − (u_ref + stall_progress)` moves the reference; the driver stops at the deadline
 //!   `t_ref + stall_time`).
@@ -105,9 +109,14 @@ const REVERSAL_MIN_PROGRESS: f64 = 1e-3;
 
 /// Index of the first monitor event after the controller's.
 pub const SLIP_EVENT: usize = 8;
+/// Speed in the rolling direction below which rolling has stopped (rad/s): far above the
+/// integrators' round-off at rest (~1e-12 rad/s, 1e-13 in the penalty-contact model), far below
+/// any rolling (1 µm/s at the rim of a 0.4 m wheel is 2.5e-6 rad/s).
+pub const REST_SPEED: f64 = 1e-6;
+
 /// Index of the stall-progress event.
 pub const PROGRESS_EVENT: usize = 9;
-/// Index of the stall-reversal event (speed in the rolling direction falls through zero).
+/// Index of the stall-reversal event (speed in the rolling direction falls to [`REST_SPEED`]).
 pub const REVERSAL_EVENT: usize = 10;
 /// Index of the first interference-boundary event (one per hinge: every span boundary is a
 /// hinge, shared by two legs, so one event per hinge keeps coincident events apart).
@@ -169,7 +178,7 @@ impl Monitors {
     ) {
         g[0] = f_fr.abs() - mu_s * f_n;
         (g[1], g[2]) = match self.progress {
-            Some((u_ref, _)) => (u - (u_ref + self.cfg.stall_progress), du),
+            Some((u_ref, _)) => (u - (u_ref + self.cfg.stall_progress), du - REST_SPEED),
             None => (-1.0, 1.0),
         };
         // sin((θ − θ_s)/2) = sin(θ/2) cos(θ_s/2) − cos(θ/2) sin(θ_s/2)
