@@ -4,9 +4,13 @@
 //!
 //! - [`CylinderConfig`]: everything that defines a run (rover, surface, actuator, controller,
 //!   formulation, initial state). `serde` + `validate()` naming the offending field.
-//! - [`Simulation`]: `new(config)`, `advance_to(t)` (integrates exactly to `t`, locating controller
-//!   events inside), inputs (`set_leg_command`, `set_actuate`), `outputs()`, `counters()`.
-//!   `Clone + Serialize + Deserialize`: a clone is a bit-exact snapshot (FMU get/set state).
+//! - [`Simulation`]: `new(config)`, `advance_to(t)` (brings the simulation exactly to time `t`,
+//!   locating controller events inside; the integrator keeps its own steps across `t` and
+//!   answers from its dense output, see `integrate::LookAhead`; `set_look_ahead(false)` lands
+//!   every call with a shortened step instead), inputs (`set_leg_command`, `set_actuate`),
+//!   `outputs()` (or `fill_outputs(parts, ..)` for only some [`Parts`]), `counters()`.
+//!   `Clone + Serialize + Deserialize`: a clone is a bit-exact snapshot (FMU get/set state),
+//!   including what the integrator holds ahead.
 //!
 //! Submodules:
 //! - `geometry` — frames, hinge and leg kinematics, system centre of mass.
@@ -254,6 +258,45 @@ pub struct Outputs {
     pub interference_time: Option<f64>,
     /// Time the stall was detected (s).
     pub stall_time: Option<f64>,
+}
+
+/// Groups of [`Outputs`] that cost different amounts to compute, for
+/// [`Simulation::fill_outputs`]: θ, θ̇ and x come from the state alone; the legs need the four
+/// actuators; the ground forces solve the dynamics; the energy evaluates the kinematics of every
+/// body. The latched monitor flags and times are always included.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub struct Parts(u8);
+
+impl Parts {
+    /// Nothing but the monitor latches.
+    pub const NONE: Parts = Parts(0);
+    /// `theta`, `omega`, `x`.
+    pub const MOTION: Parts = Parts(1);
+    /// `gamma`, `gamma_dot`.
+    pub const LEGS: Parts = Parts(2);
+    /// `f_n`, `f_fr`, `slip_ratio`, `slipping`.
+    pub const FORCES: Parts = Parts(4);
+    /// `energy`.
+    pub const ENERGY: Parts = Parts(8);
+    /// Every output.
+    pub const ALL: Parts = Parts(15);
+
+    /// Every group of `other` is in `self`.
+    pub fn contains(self, other: Parts) -> bool {
+        self.0 & other.0 == other.0
+    }
+
+    /// Some group of `other` is in `self`.
+    pub fn intersects(self, other: Parts) -> bool {
+        self.0 & other.0 != 0
+    }
+}
+
+impl std::ops::BitOr for Parts {
+    type Output = Parts;
+    fn bitor(self, other: Parts) -> Parts {
+        Parts(self.0 | other.0)
+    }
 }
 
 /// A running simulation (see [`sim`] for the driver). A clone is a bit-exact snapshot.

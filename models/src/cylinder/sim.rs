@@ -15,6 +15,11 @@
 //!    [`RoverModel::energy`] for the outputs and monitors.
 //! 4. The model chooses its integrator through [`RoverModel::stepper`] (Dopri5 for the no-slip
 //!    model; fixed-step RK4 with a step chosen from the stiffness for a penalty model).
+//! 5. The driver runs that integrator as a [`LookAhead`]: Dopri5 keeps its own steps across the
+//!    times `advance_to` is called with and answers them from its dense output; the driver
+//!    restarts it only where the system changes — a leg command that changed, the controller
+//!    switched on or off, a handled event, an actuator breakpoint or stall deadline (its
+//!    limits). An importer's 1 ms communication steps therefore cost about what a free run does.
 //!
 //! The whole `Simulation` (model, integrator with its dense-output state, actuators, controller,
 //! monitors, counters) is `Clone + Serialize + Deserialize`, so a clone is a bit-exact snapshot.
@@ -23,11 +28,14 @@ use super::geometry::{Geometry, LegMotion};
 use super::monitor::{self, Monitors};
 use super::noslip::NoSlip;
 use super::relaxed::{self, Relaxed};
-use super::{ControllerMode, CylinderConfig, Formulation, Outputs, SimError, Simulation};
+use super::{ControllerMode, CylinderConfig, Formulation, Outputs, Parts, SimError, Simulation};
 use crate::actuator::LegActuator;
 use crate::controller::{Action, Controller};
+/// The integrator a formulation runs on (defined with the integrators, re-exported here where
+/// the formulations name it).
+pub use crate::integrate::Stepper;
 use crate::integrate::{
-    Counters, Direction, Dopri5, EventFunctions, FixedStep, IntegrationError, OdeSystem, Stop,
+    Counters, Direction, EventFunctions, IntegrationError, LookAhead, OdeSystem, Reach,
 };
 use crate::terrain::Surface;
 use nalgebra::SVector;
@@ -69,52 +77,22 @@ pub trait RoverModel<const N: usize> {
     fn stepper(&self, t0: f64, y0: SVector<f64, N>) -> Stepper<N>;
 }
 
-/// The integrator a formulation runs on.
-#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
-pub enum Stepper<const N: usize> {
-    /// Adaptive Dormand–Prince 5(4).
-    Adaptive(Dopri5<N>),
-    /// Fixed-step path (stiff penalty models).
-    Fixed(FixedStep<N>),
-}
-
-impl<const N: usize> Stepper<N> {
-    /// Current time (s) and state.
-    pub fn state(&self) -> (f64, &SVector<f64, N>) {
-        match self {
-            Stepper::Adaptive(s) => s.state(),
-            Stepper::Fixed(s) => s.state(),
+/// The earliest time after `t` (s) the integrator must stop at: an actuator breakpoint (a leg
+/// profile switches phase, γ̈ jumps) or the stall deadline (the progress event's reference
+/// moves there); `f64::INFINITY` when there is none.
+fn next_limit(actuators: &[LegActuator; 4], monitors: &Monitors, t: f64) -> f64 {
+    let mut limit = f64::INFINITY;
+    for a in actuators {
+        if let Some(b) = a.next_breakpoint(t) {
+            limit = limit.min(b);
         }
     }
-
-    /// Drops cached derivatives after the system changed.
-    pub fn restart(&mut self) {
-        match self {
-            Stepper::Adaptive(s) => s.restart(),
-            Stepper::Fixed(s) => s.restart(),
+    if let Some(d) = monitors.stall_deadline() {
+        if d > t {
+            limit = limit.min(d);
         }
     }
-
-    /// Integrates to `t_end` or the first event.
-    pub fn advance<S: OdeSystem<N>, E: EventFunctions<N>>(
-        &mut self,
-        sys: &mut S,
-        events: &E,
-        t_end: f64,
-    ) -> Result<Stop, IntegrationError> {
-        match self {
-            Stepper::Adaptive(s) => s.advance(sys, events, t_end),
-            Stepper::Fixed(s) => s.advance(sys, events, t_end),
-        }
-    }
-
-    /// Work counters.
-    pub fn counters(&self) -> Counters {
-        match self {
-            Stepper::Adaptive(s) => s.counters(),
-            Stepper::Fixed(s) => s.counters(),
-        }
-    }
+    limit
 }
 
 /// The legs' motion at `t` from the four actuators.
@@ -263,7 +241,9 @@ impl<const N: usize, M: RoverModel<N>> EventFunctions<N> for Watch<'_, M, N> {
 ))]
 pub struct Runner<M, const N: usize> {
     model: M,
-    stepper: Stepper<N>,
+    /// The integrator, stepping across communication points (its public point is the
+    /// simulation's current time and state).
+    integrator: LookAhead<N>,
     actuators: [LegActuator; 4],
     controller: Controller,
     monitors: Monitors,
@@ -280,10 +260,10 @@ impl<const N: usize, M: RoverModel<N>> Runner<M, N> {
         let actuators = std::array::from_fn(|_| LegActuator::new(cfg.actuator, cfg.t0, 0.0));
         let legs = leg_motion(&actuators, cfg.t0);
         let y0 = model.initial_state(cfg.theta0, cfg.omega0, cfg.x0, &legs);
-        let stepper = model.stepper(cfg.t0, y0);
+        let integrator = LookAhead::new(model.stepper(cfg.t0, y0));
         Self {
             model,
-            stepper,
+            integrator,
             actuators,
             controller: Controller::new(cfg.controller, geom.sigma),
             monitors: Monitors::new(cfg.monitor, geom),
@@ -297,7 +277,7 @@ impl<const N: usize, M: RoverModel<N>> Runner<M, N> {
 
     /// Current time (s).
     pub fn time(&self) -> f64 {
-        self.stepper.state().0
+        self.integrator.state().0
     }
 
     /// The formulation.
@@ -316,7 +296,7 @@ impl<const N: usize, M: RoverModel<N>> Runner<M, N> {
     }
 
     fn theta_omega_x(&self) -> (f64, f64, f64) {
-        self.model.theta_omega_x(self.stepper.state().1)
+        self.model.theta_omega_x(self.integrator.state().1)
     }
 
     /// Sets leg j's command (used directly in `Inputs` mode; stored otherwise).
@@ -338,7 +318,7 @@ impl<const N: usize, M: RoverModel<N>> Runner<M, N> {
             let (theta, _, _) = self.theta_omega_x();
             self.monitors.on_leg_opened(j, t, theta);
         }
-        self.stepper.restart();
+        self.integrator.restart();
         self.check_slip_now();
     }
 
@@ -367,7 +347,7 @@ impl<const N: usize, M: RoverModel<N>> Runner<M, N> {
     /// Latches slip if the no-slip condition fails right now: the leg accelerations (and so the
     /// contact forces) jump when a profile switches, which no event function can see coming.
     fn check_slip_now(&mut self) {
-        let (t, y) = self.stepper.state();
+        let (t, y) = self.integrator.state();
         let legs = leg_motion(&self.actuators, t);
         let (f_n, f_fr) = self.model.ground_forces(t, y, &legs);
         if Monitors::slip_ratio(f_n, f_fr, self.surface.mu_s) >= 1.0 {
@@ -384,22 +364,13 @@ impl<const N: usize, M: RoverModel<N>> Runner<M, N> {
         }
     }
 
-    /// Integrates to `t_end` exactly, handling events, actuator breakpoints and stall deadlines.
+    /// Brings the simulation to `t_end` exactly, handling events, actuator breakpoints and stall
+    /// deadlines; the integrator keeps its own steps across `t_end` (see [`LookAhead`]).
     pub fn advance_to(&mut self, t_end: f64) -> Result<(), IntegrationError> {
-        while self.time() < t_end {
-            let t = self.time();
-            let mut t_stop = t_end;
-            for a in &self.actuators {
-                if let Some(b) = a.next_breakpoint(t) {
-                    t_stop = t_stop.min(b);
-                }
-            }
-            if let Some(d) = self.monitors.stall_deadline() {
-                if d > t {
-                    t_stop = t_stop.min(d);
-                }
-            }
-            let stop = {
+        loop {
+            let reach = if let Some(r) = self.integrator.answer(t_end)? {
+                r // at t_end already, or inside the integrator's last step: nothing to build
+            } else {
                 let (forces, legs) = (Cell::new(None), Cell::new(None));
                 let mut sys = Driven {
                     model: &self.model,
@@ -416,27 +387,34 @@ impl<const N: usize, M: RoverModel<N>> Runner<M, N> {
                     forces: &forces,
                     legs: &legs,
                 };
-                self.stepper.advance(&mut sys, &watch, t_stop)?
+                let (actuators, monitors) = (&self.actuators, &self.monitors);
+                self.integrator.advance(&mut sys, &watch, t_end, |t| {
+                    next_limit(actuators, monitors, t)
+                })?
             };
-            match stop {
-                Stop::Reached => {
-                    if t_stop < t_end {
-                        // a leg profile switched phase (γ̈ jumps) or a stall deadline came
-                        self.monitors.check_stall(self.time());
-                        self.stepper.restart();
-                        self.check_slip_now();
-                    }
+            match reach {
+                Reach::Target => break,
+                Reach::Limit => {
+                    // a leg profile switched phase (γ̈ jumps) or a stall deadline came
+                    self.monitors.check_stall(self.time());
+                    self.integrator.restart();
+                    self.check_slip_now();
                 }
-                Stop::Event { index, t } => {
+                Reach::Event { index, t } => {
                     self.events += 1;
                     self.on_event(index, t);
-                    self.stepper.restart();
+                    self.integrator.restart();
                     self.check_slip_now();
                 }
             }
         }
         self.monitors.check_stall(self.time());
         Ok(())
+    }
+
+    /// Integrate each call exactly to its end (false) instead of across it (true, the default).
+    pub fn set_look_ahead(&mut self, on: bool) {
+        self.integrator.set_enabled(on);
     }
 
     fn on_event(&mut self, index: usize, t: f64) {
@@ -447,7 +425,7 @@ impl<const N: usize, M: RoverModel<N>> Runner<M, N> {
             self.apply(actions);
         } else {
             let legs = leg_motion(&self.actuators, t);
-            let gamma = self.model.leg_angles(self.stepper.state().1, &legs);
+            let gamma = self.model.leg_angles(self.integrator.state().1, &legs);
             let u = self.controller.progress(theta);
             self.monitors
                 .on_event(index - Controller::EVENTS, t, theta, omega, u, &gamma);
@@ -456,34 +434,44 @@ impl<const N: usize, M: RoverModel<N>> Runner<M, N> {
 
     /// Outputs at the current time.
     pub fn outputs(&self) -> Outputs {
-        let (t, y) = self.stepper.state();
-        let (theta, omega, x) = self.model.theta_omega_x(y);
-        let legs = leg_motion(&self.actuators, t);
-        let (f_n, f_fr) = self.model.ground_forces(t, y, &legs);
-        let slip_ratio = Monitors::slip_ratio(f_n, f_fr, self.surface.mu_s);
-        let m = &self.monitors;
-        Outputs {
-            theta,
-            omega,
-            x,
-            gamma: self.model.leg_angles(y, &legs),
-            gamma_dot: legs.gamma_dot,
-            f_n,
-            f_fr,
-            slip_ratio,
-            energy: self.model.energy(y, &legs),
-            slipping: slip_ratio >= 1.0 || m.slip.on(),
-            interference: m.interference.on(),
-            stalled: m.stall.on(),
-            slip_time: m.slip.first,
-            interference_time: m.interference.first,
-            stall_time: m.stall.first,
+        let mut o = Outputs::default();
+        self.fill_outputs(Parts::ALL, &mut o);
+        o
+    }
+
+    /// Writes the `parts` of the outputs at the current time into `o` (the latched monitor
+    /// flags and times always).
+    pub fn fill_outputs(&self, parts: Parts, o: &mut Outputs) {
+        let (t, y) = self.integrator.state();
+        if parts.contains(Parts::MOTION) {
+            (o.theta, o.omega, o.x) = self.model.theta_omega_x(y);
         }
+        let m = &self.monitors;
+        if parts.intersects(Parts::LEGS | Parts::FORCES | Parts::ENERGY) {
+            let legs = leg_motion(&self.actuators, t);
+            if parts.contains(Parts::LEGS) {
+                o.gamma = self.model.leg_angles(y, &legs);
+                o.gamma_dot = legs.gamma_dot;
+            }
+            if parts.contains(Parts::FORCES) {
+                (o.f_n, o.f_fr) = self.model.ground_forces(t, y, &legs);
+                o.slip_ratio = Monitors::slip_ratio(o.f_n, o.f_fr, self.surface.mu_s);
+                o.slipping = o.slip_ratio >= 1.0 || m.slip.on();
+            }
+            if parts.contains(Parts::ENERGY) {
+                o.energy = self.model.energy(y, &legs);
+            }
+        }
+        o.interference = m.interference.on();
+        o.stalled = m.stall.on();
+        o.slip_time = m.slip.first;
+        o.interference_time = m.interference.first;
+        o.stall_time = m.stall.first;
     }
 
     /// Work counters (rhs evaluations, steps, events).
     pub fn counters(&self) -> Counters {
-        let mut c = self.stepper.counters();
+        let mut c = self.integrator.counters();
         c.events = self.events;
         c
     }
@@ -542,15 +530,16 @@ impl Simulation {
     /// Integrates exactly to `t` (s), locating controller and monitor events inside. `t` must be
     /// finite and not before the current time; on an integration failure the error is returned.
     pub fn advance_to(&mut self, t: f64) -> Result<(), SimError> {
-        let now = self.time();
-        if !t.is_finite() || t < now {
-            return Err(SimError::Input {
-                what: "advance_to".into(),
-                reason: "time must be finite and not before the current time",
-                value: t,
-            });
-        }
-        with_runner!(&mut self.engine, r => r.advance_to(t))?;
+        with_runner!(&mut self.engine, r => {
+            if !(t.is_finite() && t >= r.time()) {
+                return Err(SimError::Input {
+                    what: "advance_to".into(),
+                    reason: "time must be finite and not before the current time",
+                    value: t,
+                });
+            }
+            r.advance_to(t)?
+        });
         Ok(())
     }
 
@@ -583,6 +572,21 @@ impl Simulation {
     /// Outputs at the current time.
     pub fn outputs(&self) -> Outputs {
         with_runner!(&self.engine, r => r.outputs())
+    }
+
+    /// Writes only the `parts` of the current outputs into `o`, plus the latched monitor flags
+    /// and times (an importer reading θ alone should not pay for forces and energy); the other
+    /// fields of `o` are left as they are.
+    pub fn fill_outputs(&self, parts: Parts, o: &mut Outputs) {
+        with_runner!(&self.engine, r => r.fill_outputs(parts, o));
+    }
+
+    /// Whether the integrator steps across the times `advance_to` is called with (true, the
+    /// default: answers come from its dense output, within its tolerance of a step ending
+    /// there) or lands on each with a shortened step (false: more work at short communication
+    /// steps). Switching restarts the integrator at the current point.
+    pub fn set_look_ahead(&mut self, on: bool) {
+        with_runner!(&mut self.engine, r => r.set_look_ahead(on));
     }
 
     /// Work counters (rhs evaluations, accepted/rejected steps, events).

@@ -20,6 +20,8 @@
 //! end-point stages of that last step are evaluated one ulp before `t_end` (the left limit), so a
 //! system with a breakpoint at `t_end` (a leg profile switching phase) is integrated with its
 //! branch before the switch; the caller then changes branch and calls [`Dopri5::restart`].
+//! `advance_past` is the same loop with two ends: it steps across its target with unshortened
+//! steps (the dense output answers for the target) and shortens a step only to land on its limit.
 
 use super::locate::{self, Path};
 use super::{
@@ -196,6 +198,12 @@ pub struct Dopri5<const N: usize> {
     /// Sub-intervals per step checked for sign changes of the event functions.
     event_samples: usize,
     dense: Option<Dense<N>>,
+    /// The event values at the current point, left by the last `advance_past` that reached its
+    /// target (the next call continues from there with the same event functions; see
+    /// [`Self::advance_past`]), when `g_here_valid`. The buffer keeps its capacity, so keeping
+    /// them allocates nothing per call.
+    g_here: Vec<f64>,
+    g_here_valid: bool,
     counters: Counters,
 }
 
@@ -214,6 +222,8 @@ impl<const N: usize> Dopri5<N> {
             fresh: true,
             event_samples: 1,
             dense: None,
+            g_here: Vec::new(),
+            g_here_valid: false,
             counters: Counters::default(),
         }
     }
@@ -241,6 +251,7 @@ impl<const N: usize> Dopri5<N> {
     pub fn restart(&mut self) {
         self.k1 = None;
         self.dense = None;
+        self.g_here_valid = false;
         self.err_old = 1e-4;
         self.rejected_last = false;
         self.fresh = true;
@@ -267,13 +278,14 @@ impl<const N: usize> Dopri5<N> {
     }
 
     /// The span `(t_old, t_new)` (s) of the last accepted step, on which [`Self::interpolate`]
-    /// works; `None` after a reset or an event.
+    /// works; `None` after a reset. After an event it is the step the event was located in
+    /// (the solution of the system before the event, valid up to the event time).
     pub fn dense_span(&self) -> Option<(f64, f64)> {
         self.dense.as_ref().map(|d| (d.t_old, d.t_new))
     }
 
     /// The solution at `t` on the dense output of the last accepted step, or `None` when `t` is
-    /// outside that step or there is none (after a reset or an event).
+    /// outside that step or there is none (after a reset).
     pub fn interpolate(&self, t: f64) -> Option<SVector<f64, N>> {
         let d = self.dense.as_ref()?;
         (t >= d.t_old && t <= d.t_new).then(|| d.eval(t))
@@ -286,14 +298,56 @@ impl<const N: usize> Dopri5<N> {
         events: &E,
         t_end: f64,
     ) -> Result<Stop, IntegrationError> {
-        self.opts.validate()?;
-        if !t_end.is_finite() || t_end < self.t {
+        self.run(sys, events, t_end, t_end, false)
+    }
+
+    /// Integrates with the method's own steps until the state time is at or past `target`, or
+    /// until the first event: the last step is *not* shortened to land on `target` (the dense
+    /// output, [`Self::interpolate`], answers for it); it is shortened only to land exactly on
+    /// `limit` (≥ `target`), a time the system must not be integrated across (a breakpoint;
+    /// `f64::INFINITY` for none), whose end-point stages are evaluated at its left limit as in
+    /// [`Self::advance`]. [`Stop::Reached`] means the state time is at or past `target` and not
+    /// past `limit`. With `limit == target` this is [`Self::advance`]; [`super::LookAhead`]
+    /// builds communication-point answers on it.
+    ///
+    /// A call that continues where the previous `advance_past` reached its target reuses the
+    /// event values that call left at this point instead of evaluating them again: the event
+    /// functions must be the same ones (any change of the system or its events goes with
+    /// [`Self::restart`], which drops them), as in one long call.
+    pub fn advance_past<S: OdeSystem<N>, E: EventFunctions<N>>(
+        &mut self,
+        sys: &mut S,
+        events: &E,
+        target: f64,
+        limit: f64,
+    ) -> Result<Stop, IntegrationError> {
+        if limit.is_nan() || limit < target {
             return Err(IntegrationError::BadInput(format!(
-                "t_end = {t_end} s is not a finite time at or after the current t = {} s",
+                "limit = {limit} s must not be before the target {target} s"
+            )));
+        }
+        // An unbounded look-ahead still keeps the step arithmetic finite.
+        self.run(sys, events, target, limit.min(f64::MAX), true)
+    }
+
+    /// The step loop of [`Self::advance`] and [`Self::advance_past`] (`limit ≥ target`);
+    /// `continues`: the event values kept from the previous call may be used.
+    fn run<S: OdeSystem<N>, E: EventFunctions<N>>(
+        &mut self,
+        sys: &mut S,
+        events: &E,
+        target: f64,
+        limit: f64,
+        continues: bool,
+    ) -> Result<Stop, IntegrationError> {
+        self.opts.validate()?;
+        if !target.is_finite() || target < self.t {
+            return Err(IntegrationError::BadInput(format!(
+                "t_end = {target} s is not a finite time at or after the current t = {} s",
                 self.t
             )));
         }
-        if t_end == self.t {
+        if target == self.t {
             return Ok(Stop::Reached);
         }
         let mut k1 = match self.k1 {
@@ -301,13 +355,18 @@ impl<const N: usize> Dopri5<N> {
             None => self.derivative(sys)?,
         };
         if self.h <= 0.0 {
-            self.h = self.initial_step(sys, &k1, t_end - self.t);
+            self.h = self.initial_step(sys, &k1, limit - self.t);
         }
         let m = events.count();
         let (mut stack_l, mut stack_r) = ([0.0; SMALL_EVENTS], [0.0; SMALL_EVENTS]);
         let (mut heap_l, mut heap_r) = (Vec::new(), Vec::new());
         let mut g_left = scratch(m, &mut stack_l, &mut heap_l);
-        events.eval(self.t, &self.y, g_left);
+        if continues && self.g_here_valid && self.g_here.len() == m {
+            g_left.copy_from_slice(&self.g_here);
+        } else {
+            events.eval(self.t, &self.y, g_left);
+        }
+        self.g_here_valid = false;
         let mut g_right = scratch(m, &mut stack_r, &mut heap_r);
         g_right.copy_from_slice(g_left);
         let mut steps = 0usize;
@@ -319,9 +378,9 @@ impl<const N: usize> Dopri5<N> {
                 return Err(IntegrationError::TooManySteps { t: self.t, steps });
             }
             steps += 1;
-            let remaining = t_end - self.t;
+            let remaining = limit - self.t;
             let mut h = self.h.min(self.opts.h_max);
-            let last = self.t + 1.01 * h >= t_end || h >= remaining;
+            let last = self.t + 1.01 * h >= limit || h >= remaining;
             if last {
                 h = remaining;
             } else if h < self.opts.h_min.max(16.0 * f64::EPSILON * self.t.abs()) {
@@ -331,7 +390,7 @@ impl<const N: usize> Dopri5<N> {
                     IntegrationError::StepUnderflow { t: self.t, h }
                 });
             }
-            let t_stage_end = if last { left_limit(t_end) } else { self.t + h };
+            let t_stage_end = if last { left_limit(limit) } else { self.t + h };
             let trial = self.trial(sys, &k1, h, t_stage_end);
             if !trial.err.is_finite() {
                 non_finite += 1;
@@ -360,13 +419,13 @@ impl<const N: usize> Dopri5<N> {
                 h_new = h_new.min(h);
             }
             if last {
-                // A step cut short to land on t_end says nothing against the earlier proposal.
+                // A step cut short to land on the limit says nothing against the earlier proposal.
                 h_new = h_new.max(self.h.min(self.opts.h_max));
             }
             self.h = h_new.min(self.opts.h_max);
             self.err_old = trial.err.max(1e-4);
             self.rejected_last = false;
-            let t_new = if last { t_end } else { self.t + h };
+            let t_new = if last { limit } else { self.t + h };
             let dense = self.dense_segment(&k1, &trial, t_new, h);
             let step = locate::Step {
                 t_left: self.t,
@@ -396,7 +455,10 @@ impl<const N: usize> Dopri5<N> {
             k1 = trial.k7;
             self.k1 = Some(k1);
             std::mem::swap(&mut g_left, &mut g_right);
-            if last {
+            if last || t_new >= target {
+                self.g_here.clear();
+                self.g_here.extend_from_slice(g_left);
+                self.g_here_valid = true;
                 return Ok(Stop::Reached);
             }
         }

@@ -12,6 +12,13 @@
 //!   [`Dopri5::restart`] so no stale derivative (FSAL) is reused.
 //! - [`FixedStep`]: a fixed-step path for the stiff relaxed model (classical RK4 or a semi-implicit
 //!   scheme), same `advance` semantics (events located inside a step by the step's interpolant).
+//! - [`LookAhead`]: how every model driver integrates across communication points. It wraps the
+//!   [`Stepper`] (Dopri5 or RK4) a model wants; `advance(sys, events, t_end, limit)` brings the
+//!   *public point* to `t_end` (or the first event or system limit before it) while the
+//!   integrator keeps its own adaptive steps, answering `t_end` from the dense output of the
+//!   step that covers it; the driver calls `restart()` after every change of the system (input,
+//!   parameter, handled event) and only then. The full driver contract, with the loop a driver
+//!   writes, is in the [`lookahead`] module documentation; `cylinder::sim` is the worked example.
 //!
 //! Semantics common to both integrators (the event rules are in the private `locate` module):
 //!
@@ -34,9 +41,11 @@ pub mod dopri5;
 pub mod dynamic;
 pub mod fixed;
 mod locate;
+pub mod lookahead;
 
 pub use dopri5::{Dopri5, Dopri5Options};
 pub use fixed::FixedStep;
+pub use lookahead::{LookAhead, Reach, Stepper};
 
 /// A first-order ODE system `dy/dt = f(t, y)`; `t` in seconds.
 pub trait OdeSystem<const N: usize> {
