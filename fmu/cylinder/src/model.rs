@@ -6,8 +6,16 @@
 //! again at `fmi2ExitInitializationMode` (exact parameters may still change in between). From
 //! then on inputs go straight to the simulation and `fmi2DoStep` is `advance_to(t + h)`.
 //!
+//! Speed at the FMI boundary: the simulation's integrator steps across communication points
+//! (`trrex_models::integrate::LookAhead`) and answers each from its dense output, restarting
+//! only when an input actually changes (an importer setting `actuate` to the value it already
+//! has at every step costs nothing), so 1 ms communication steps cost about what a free run does.
+//! Outputs are computed by group on the first read after a step (θ, θ̇, x from the state; leg
+//! angles; ground forces; energy), so an importer recording θ alone pays for nothing else.
+//!
 //! The FMU state is the whole struct: a clone for `fmi2GetFMUstate`, postcard bytes for
-//! serialization (the simulation's own serde snapshot, bit-exact).
+//! serialization (the simulation's own serde snapshot, bit-exact, including what the integrator
+//! holds ahead of the current communication point).
 
 use crate::params::{Override, ParamLayers};
 use crate::physics;
@@ -16,7 +24,15 @@ use serde::{Deserialize, Serialize};
 use std::cell::Cell;
 use std::path::{Path, PathBuf};
 use trrex_fmi2::{DefaultExperiment, FmuModel, ModelInfo, StepOutcome, Variable};
-use trrex_models::cylinder::{Outputs, Simulation};
+use trrex_models::cylinder::{Outputs, Parts, Simulation};
+
+/// The groups of outputs computed so far at the current point (`None`: nothing yet, not even
+/// the monitor latches, which come with every group).
+#[derive(Clone, Copy, Debug, Default)]
+struct Cached {
+    have: Option<Parts>,
+    outputs: Outputs,
+}
 
 /// The exported model.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -33,10 +49,12 @@ pub struct CylinderFmu {
     start_time: f64,
     /// Why the simulation could not be built from the current parameters.
     build_error: Option<String>,
-    /// Outputs of the simulation's current state, computed on the first read after a change
-    /// (one `Simulation::outputs` per communication point, however many variables are read).
+    /// Outputs of the simulation's current state, each group computed on the first read of a
+    /// variable in it after a change (an importer recording θ alone pays for no forces, leg
+    /// kinematics or energy; one computation per group and communication point however many
+    /// variables are read).
     #[serde(skip)]
-    cache: Cell<Option<Outputs>>,
+    cache: Cell<Cached>,
     /// Monitors already reported under logEvents: slip, interference, stall.
     reported: [bool; 3],
 }
@@ -48,7 +66,7 @@ impl CylinderFmu {
     }
 
     fn rebuild(&mut self) -> Result<(), String> {
-        self.cache.set(None);
+        self.cache.take();
         match physics::build(self.params.effective(), self.leg_cmd, self.actuate) {
             Ok(sim) => {
                 self.sim = Some(sim);
@@ -63,19 +81,38 @@ impl CylinderFmu {
         }
     }
 
-    fn outputs(&self, var: &Variable) -> Result<Outputs, String> {
+    /// The outputs with (at least) the group `need` computed.
+    fn outputs(&self, var: &Variable, need: Parts) -> Result<Outputs, String> {
         match (&self.sim, &self.build_error) {
-            (Some(sim), _) => Ok(self.cache.get().unwrap_or_else(|| {
-                let o = physics::outputs(sim);
-                self.cache.set(Some(o));
-                o
-            })),
+            (Some(sim), _) => {
+                let mut c = self.cache.get();
+                let have = c.have.unwrap_or(Parts::NONE);
+                if c.have.is_none() || !have.contains(need) {
+                    physics::fill_outputs(sim, need, &mut c.outputs);
+                    c.have = Some(have | need);
+                    self.cache.set(c);
+                }
+                Ok(c.outputs)
+            }
             (None, Some(e)) => Err(format!("`{}` is not available: {e}", var.name)),
             (None, None) => Err(format!(
                 "`{}` is available from fmi2EnterInitializationMode on",
                 var.name
             )),
         }
+    }
+}
+
+/// The group of outputs the Real output `r` belongs to.
+fn real_part(r: u32) -> Parts {
+    if leg(r, vr::LEG_GAMMA).is_some() || leg(r, vr::LEG_GAMMA_DOT).is_some() {
+        return Parts::LEGS;
+    }
+    match r {
+        vr::THETA | vr::OMEGA | vr::X => Parts::MOTION,
+        vr::F_N | vr::F_FR | vr::SLIP_RATIO => Parts::FORCES,
+        vr::ENERGY => Parts::ENERGY,
+        _ => Parts::NONE,
     }
 }
 
@@ -115,7 +152,7 @@ impl FmuModel for CylinderFmu {
             sim: None,
             start_time: 0.0,
             build_error: None,
-            cache: Cell::new(None),
+            cache: Cell::default(),
             reported: [false; 3],
         })
     }
@@ -131,7 +168,7 @@ impl FmuModel for CylinderFmu {
         if let Some(j) = leg(var.vr, vr::LEG_CMD) {
             return Ok(self.leg_cmd[j]);
         }
-        let o = self.outputs(var)?;
+        let o = self.outputs(var, real_part(var.vr))?;
         if let Some(j) = leg(var.vr, vr::LEG_GAMMA) {
             return Ok(o.gamma[j]);
         }
@@ -153,7 +190,7 @@ impl FmuModel for CylinderFmu {
     fn set_real(&mut self, var: &Variable, value: f64) -> Result<(), String> {
         if let Some(j) = leg(var.vr, vr::LEG_CMD) {
             if let Some(sim) = &mut self.sim {
-                self.cache.set(None);
+                self.cache.take();
                 physics::set_leg_command(sim, j, value)?;
             }
             self.leg_cmd[j] = value;
@@ -173,7 +210,7 @@ impl FmuModel for CylinderFmu {
                 let sim = self
                     .sim
                     .as_ref()
-                    .ok_or_else(|| self.outputs(var).unwrap_err())?;
+                    .ok_or_else(|| self.outputs(var, Parts::NONE).unwrap_err())?;
                 i32::try_from(physics::rhs_evaluations(sim)).unwrap_or(i32::MAX)
             }
             _ => {
@@ -196,7 +233,12 @@ impl FmuModel for CylinderFmu {
         if var.vr == vr::ACTUATE {
             return Ok(self.actuate);
         }
-        let o = self.outputs(var)?;
+        let need = if var.vr == vr::SLIPPING {
+            Parts::FORCES
+        } else {
+            Parts::NONE
+        };
+        let o = self.outputs(var, need)?;
         Ok(match var.vr {
             vr::SLIPPING => o.slipping,
             vr::INTERFERENCE => o.interference,
@@ -210,7 +252,7 @@ impl FmuModel for CylinderFmu {
             return Err(format!("`{}` cannot be set", var.name));
         }
         if let Some(sim) = &mut self.sim {
-            self.cache.set(None);
+            self.cache.take();
             physics::set_actuate(sim, value);
         }
         self.actuate = value;
@@ -246,7 +288,7 @@ impl FmuModel for CylinderFmu {
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> StepOutcome {
-        self.cache.set(None);
+        self.cache.take();
         let Some(sim) = &mut self.sim else {
             return StepOutcome::Error("no simulation (not initialized)".into());
         };
@@ -264,7 +306,8 @@ impl FmuModel for CylinderFmu {
         let Some(sim) = &self.sim else {
             return Vec::new();
         };
-        let o = physics::outputs(sim);
+        let mut o = Outputs::default();
+        physics::fill_outputs(sim, Parts::NONE, &mut o);
         let latched = [
             (
                 o.slip_time,
@@ -295,5 +338,87 @@ impl FmuModel for CylinderFmu {
             postcard::from_bytes(bytes).map_err(|e| format!("deserializing the FMU state: {e}"))?;
         model.resources = resources.map(Path::to_path_buf);
         Ok(model)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use trrex_fmi2::VarType;
+
+    fn var(vr: u32, ty: VarType) -> &'static Variable {
+        variables::table()
+            .iter()
+            .find(|v| v.vr == vr && v.ty == ty)
+            .expect("a variable of the table")
+    }
+
+    fn started() -> CylinderFmu {
+        let mut m = CylinderFmu::instantiate(None).unwrap();
+        m.enter_initialization(0.0).unwrap();
+        m.exit_initialization().unwrap();
+        m.set_boolean(var(vr::ACTUATE, VarType::Boolean), true)
+            .unwrap();
+        m
+    }
+
+    /// The value of output `vr` in a full `Outputs` (the oracle, independent of the cache).
+    fn expected(o: &Outputs, vr: u32) -> u64 {
+        let b = |x: bool| u64::from(x);
+        match vr {
+            vr::THETA => o.theta.to_bits(),
+            vr::OMEGA => o.omega.to_bits(),
+            vr::X => o.x.to_bits(),
+            r if leg(r, vr::LEG_GAMMA).is_some() => o.gamma[(r - vr::LEG_GAMMA) as usize].to_bits(),
+            r if leg(r, vr::LEG_GAMMA_DOT).is_some() => {
+                o.gamma_dot[(r - vr::LEG_GAMMA_DOT) as usize].to_bits()
+            }
+            vr::F_N => o.f_n.to_bits(),
+            vr::F_FR => o.f_fr.to_bits(),
+            vr::SLIP_RATIO => o.slip_ratio.to_bits(),
+            vr::ENERGY => o.energy.to_bits(),
+            vr::SLIPPING => b(o.slipping),
+            vr::INTERFERENCE => b(o.interference),
+            vr::STALLED => b(o.stalled),
+            other => panic!("no oracle for output {other}"),
+        }
+    }
+
+    #[test]
+    fn outputs_read_in_any_order_are_those_of_the_current_point() {
+        // Reading θ alone, a force now and then, and everything in either order after a step
+        // must give the full outputs of the current point (a group computed at an earlier point,
+        // or a group not computed at all, must never be served).
+        let mut m = started();
+        let outputs: Vec<&Variable> = variables::table()
+            .iter()
+            .filter(|v| v.vr >= vr::THETA && v.vr != vr::RHS_EVALUATIONS)
+            .collect();
+        let read = |m: &CylinderFmu, v: &Variable| match v.ty {
+            VarType::Real => m.get_real(v).unwrap().to_bits(),
+            VarType::Boolean => u64::from(m.get_boolean(v).unwrap()),
+            _ => unreachable!("outputs are Real or Boolean"),
+        };
+        let mut last = Vec::new();
+        for k in 0..300 {
+            let t = k as f64 * 0.01;
+            assert_eq!(m.do_step(t, 0.01), StepOutcome::Complete);
+            let full = m.simulation().unwrap().outputs();
+            let mut order = outputs.clone();
+            match k % 3 {
+                0 => {
+                    read(&m, var(vr::THETA, VarType::Real));
+                }
+                1 => order.reverse(),
+                _ => {
+                    read(&m, var(vr::F_N, VarType::Real));
+                }
+            }
+            let got: Vec<u64> = order.iter().map(|v| read(&m, v)).collect();
+            let want: Vec<u64> = order.iter().map(|v| expected(&full, v.vr)).collect();
+            assert_eq!(got, want, "t = {} s", t + 0.01);
+            assert_ne!(got, last, "every step changes the outputs");
+            last = got;
+        }
     }
 }

@@ -9,7 +9,7 @@
 use crate::params::Params;
 use trrex_models::actuator::Profile;
 use trrex_models::cylinder::{
-    ControllerMode, CylinderConfig, Formulation, Outputs, SimError, Simulation,
+    ControllerMode, CylinderConfig, Formulation, Outputs, Parts, SimError, Simulation,
     CANDIDATE_ACTUATION_TIME, PROTOTYPE_CONTROLLER, PROTOTYPE_OPENING,
 };
 
@@ -144,6 +144,11 @@ pub fn advance(sim: &mut Simulation, t: f64) -> Result<(), StepFailure> {
 /// Outputs now.
 pub fn outputs(sim: &Simulation) -> Outputs {
     sim.outputs()
+}
+
+/// The `parts` of the outputs now, written into `o`.
+pub fn fill_outputs(sim: &Simulation, parts: Parts, o: &mut Outputs) {
+    sim.fill_outputs(parts, o);
 }
 
 /// Right-hand-side evaluations so far.
