@@ -16,7 +16,7 @@ use std::time::{Duration, Instant};
 use clap::{Args, Parser, Subcommand};
 
 use crate::error::MasterError;
-use crate::fmi::archive::ExtractedFmu;
+use crate::fmi::archive::read_model_description;
 use crate::fmi::instance::Fmu;
 use crate::fmi::model_description::{ModelDescription, Variable};
 use crate::inputs::{InputFeeder, InputTable};
@@ -152,10 +152,9 @@ pub fn main() -> i32 {
 fn dispatch(cli: Cli) -> Result<i32, MasterError> {
     match cli.command {
         Command::Info { fmu } => {
-            // Like `fmpy info`: the binary is not loaded, so an FMU for another platform or
-            // one whose library cannot load here can still be inspected.
-            let files = ExtractedFmu::open(&fmu)?;
-            let md = ModelDescription::from_path(&files.model_description_path())?;
+            // Like `fmpy info`: the binary is not loaded (not even inflated), so an FMU for
+            // another platform or one whose library cannot load here can still be inspected.
+            let md = ModelDescription::parse(&read_model_description(&fmu)?)?;
             print!("{}", describe(&md));
             Ok(0)
         }

@@ -11,6 +11,11 @@
 //! [`Limits::max_entries`] entries or [`Limits::max_total_bytes`] of uncompressed data. Sizes
 //! are enforced on the bytes actually inflated, not only on the sizes the archive declares, so
 //! a zip bomb that lies about its sizes is stopped too.
+//!
+//! [`read_model_description`] is the other way in, for `trrex info`: it checks every entry's
+//! name and kind from the central directory (nothing is inflated) and inflates only
+//! `modelDescription.xml`, into memory. The binaries are never decompressed and nothing is
+//! written to disk, so inspecting an FMU costs a few milliseconds whatever its size.
 
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, Read, Write};
@@ -58,22 +63,7 @@ impl ExtractedFmu {
 
     /// Extracts `archive`, refusing anything unsafe or beyond `limits`.
     pub fn open_with_limits(archive: &Path, limits: Limits) -> Result<Self, FmuError> {
-        let file = File::open(archive).map_err(|source| FmuError::Io {
-            path: archive.to_path_buf(),
-            source,
-        })?;
-        let mut zip =
-            zip::ZipArchive::new(io::BufReader::new(file)).map_err(|e| FmuError::Zip {
-                path: archive.to_path_buf(),
-                reason: e.to_string(),
-            })?;
-        if zip.len() > limits.max_entries {
-            return Err(FmuError::ArchiveLimit(format!(
-                "{} entries, more than the limit of {}",
-                zip.len(),
-                limits.max_entries
-            )));
-        }
+        let mut zip = open_zip(archive, &limits)?;
         let dir = tempfile::Builder::new()
             .prefix("trrex-fmu-")
             .tempdir()
@@ -128,6 +118,89 @@ impl ExtractedFmu {
     }
 }
 
+/// The name of the model description at the archive's root.
+const MODEL_DESCRIPTION: &str = "modelDescription.xml";
+
+/// The text of `modelDescription.xml`, read straight from `archive` with the default
+/// [`Limits`]: nothing is extracted, no binary inflated (what `trrex info` needs).
+pub fn read_model_description(archive: &Path) -> Result<String, FmuError> {
+    read_model_description_with_limits(archive, Limits::default())
+}
+
+/// [`read_model_description`] with explicit limits. Every entry is checked as extraction would
+/// check it, from the metadata alone (name, link, encryption, method, declared size); the
+/// model description itself is inflated within [`Limits::max_entry_bytes`].
+pub fn read_model_description_with_limits(
+    archive: &Path,
+    limits: Limits,
+) -> Result<String, FmuError> {
+    let mut zip = open_zip(archive, &limits)?;
+    let mut declared = 0u64;
+    let mut found = None;
+    for i in 0..zip.len() {
+        let entry = zip.by_index_raw(i).map_err(|e| FmuError::Zip {
+            path: archive.to_path_buf(),
+            reason: format!("entry #{i}: {e}"),
+        })?;
+        let shown = String::from_utf8_lossy(entry.name_raw()).into_owned();
+        let relative = check_entry(&entry, &shown)?;
+        if entry.is_dir() {
+            continue;
+        }
+        let entry_limit = limits
+            .max_entry_bytes
+            .min(limits.max_total_bytes.saturating_sub(declared));
+        if entry.size() > entry_limit {
+            return Err(size_error(&shown, entry.size(), &limits, declared));
+        }
+        declared += entry.size();
+        if relative == Path::new(MODEL_DESCRIPTION) {
+            found = Some((i, entry_limit));
+        }
+    }
+    let (index, limit) =
+        found.ok_or_else(|| FmuError::ModelDescription("missing from the FMU archive".into()))?;
+    let mut entry = zip.by_index(index).map_err(|e| FmuError::Zip {
+        path: archive.to_path_buf(),
+        reason: format!("{MODEL_DESCRIPTION}: {e}"),
+    })?;
+    let mut bytes = Vec::new();
+    copy_limited(&mut entry, &mut bytes, limit).map_err(|e| {
+        if e.kind() == io::ErrorKind::FileTooLarge {
+            size_error(MODEL_DESCRIPTION, limit + 1, &limits, 0)
+        } else {
+            FmuError::Zip {
+                path: archive.to_path_buf(),
+                reason: format!("{MODEL_DESCRIPTION}: {e}"),
+            }
+        }
+    })?;
+    String::from_utf8(bytes).map_err(|_| FmuError::ModelDescription("not valid UTF-8".into()))
+}
+
+/// Opens the archive and checks the entry count.
+fn open_zip(
+    archive: &Path,
+    limits: &Limits,
+) -> Result<zip::ZipArchive<io::BufReader<File>>, FmuError> {
+    let file = File::open(archive).map_err(|source| FmuError::Io {
+        path: archive.to_path_buf(),
+        source,
+    })?;
+    let zip = zip::ZipArchive::new(io::BufReader::new(file)).map_err(|e| FmuError::Zip {
+        path: archive.to_path_buf(),
+        reason: e.to_string(),
+    })?;
+    if zip.len() > limits.max_entries {
+        return Err(FmuError::ArchiveLimit(format!(
+            "{} entries, more than the limit of {}",
+            zip.len(),
+            limits.max_entries
+        )));
+    }
+    Ok(zip)
+}
+
 /// The FMI 2.0 platform folder of this machine (`linux64` here).
 pub fn platform_dir() -> &'static str {
     match (std::env::consts::OS, std::env::consts::ARCH) {
@@ -151,22 +224,7 @@ fn extract_entry<R: Read>(
         entry: shown.clone(),
         reason: reason.to_string(),
     };
-    let relative = safe_relative_path(&entry).map_err(|r| refuse(&r))?;
-    if entry.is_symlink() {
-        return Err(refuse("symbolic links are not allowed in an FMU"));
-    }
-    if entry.encrypted() {
-        return Err(refuse("encrypted entries are not supported"));
-    }
-    if !matches!(
-        entry.compression(),
-        CompressionMethod::Stored | CompressionMethod::Deflated
-    ) {
-        return Err(refuse(&format!(
-            "compression method {:?}: FMI allows only store and deflate",
-            entry.compression()
-        )));
-    }
+    let relative = check_entry(&entry, &shown)?;
     let target = root.join(&relative);
     if entry.is_dir() {
         fs::create_dir_all(&target).map_err(|source| FmuError::Io {
@@ -204,6 +262,35 @@ fn extract_entry<R: Read>(
         }
     })?;
     Ok(written)
+}
+
+/// The checks every entry gets from its metadata (name, link, encryption, method); returns
+/// its safe relative path.
+fn check_entry<R: Read>(
+    entry: &zip::read::ZipFile<'_, R>,
+    shown: &str,
+) -> Result<PathBuf, FmuError> {
+    let refuse = |reason: &str| FmuError::UnsafeEntry {
+        entry: shown.to_string(),
+        reason: reason.to_string(),
+    };
+    let relative = safe_relative_path(entry).map_err(|r| refuse(&r))?;
+    if entry.is_symlink() {
+        return Err(refuse("symbolic links are not allowed in an FMU"));
+    }
+    if entry.encrypted() {
+        return Err(refuse("encrypted entries are not supported"));
+    }
+    if !matches!(
+        entry.compression(),
+        CompressionMethod::Stored | CompressionMethod::Deflated
+    ) {
+        return Err(refuse(&format!(
+            "compression method {:?}: FMI allows only store and deflate",
+            entry.compression()
+        )));
+    }
+    Ok(relative)
 }
 
 fn size_error(entry: &str, size: u64, limits: &Limits, total_so_far: u64) -> FmuError {
@@ -257,4 +344,109 @@ fn safe_relative_path<R: Read>(entry: &zip::read::ZipFile<'_, R>) -> Result<Path
         return Err("empty entry name".into());
     }
     Ok(enclosed)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::{Seek, SeekFrom};
+    use zip::write::SimpleFileOptions;
+
+    const XML: &str = "<?xml version=\"1.0\"?>\n<fmiModelDescription fmiVersion=\"2.0\"/>\n";
+    const BINARY: &str = "binaries/linux64/m.so";
+
+    /// An archive of `entries` (name, bytes), deflated.
+    fn archive(dir: &Path, entries: &[(&str, Vec<u8>)]) -> PathBuf {
+        let path = dir.join("m.fmu");
+        let mut zip = zip::ZipWriter::new(File::create(&path).unwrap());
+        let opts = SimpleFileOptions::default().compression_method(CompressionMethod::Deflated);
+        for (name, bytes) in entries {
+            zip.start_file(*name, opts).unwrap();
+            zip.write_all(bytes).unwrap();
+        }
+        zip.finish().unwrap();
+        path
+    }
+
+    /// Pseudo-random bytes (they do not compress, like machine code).
+    fn noise(n: usize) -> Vec<u8> {
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        (0..n)
+            .map(|_| {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                x as u8
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_model_description_is_read_without_inflating_the_binary() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = archive(
+            dir.path(),
+            &[
+                ("modelDescription.xml", XML.as_bytes().to_vec()),
+                (BINARY, noise(200_000)),
+            ],
+        );
+        // Corrupt the binary's compressed data: extraction inflates it and fails on it, the
+        // model description alone never touches it.
+        let start = {
+            let mut zip = zip::ZipArchive::new(File::open(&path).unwrap()).unwrap();
+            let entry = zip.by_name(BINARY).unwrap();
+            entry.data_start().unwrap()
+        };
+        let mut f = OpenOptions::new().write(true).open(&path).unwrap();
+        f.seek(SeekFrom::Start(start + 1000)).unwrap();
+        f.write_all(&[0xff; 4096]).unwrap();
+        drop(f);
+        assert!(
+            ExtractedFmu::open(&path).is_err(),
+            "extraction inflates the binary"
+        );
+        assert_eq!(read_model_description(&path).unwrap(), XML);
+    }
+
+    #[test]
+    fn entries_are_checked_as_extraction_checks_them() {
+        let dir = tempfile::tempdir().unwrap();
+        for bad in ["../evil.so", "/abs.so", "binaries\\linux64\\m.so"] {
+            let path = archive(
+                dir.path(),
+                &[
+                    ("modelDescription.xml", XML.as_bytes().to_vec()),
+                    (bad, vec![1, 2, 3]),
+                ],
+            );
+            let err = read_model_description(&path).unwrap_err();
+            assert!(matches!(err, FmuError::UnsafeEntry { .. }), "{bad}: {err}");
+        }
+        let path = archive(dir.path(), &[(BINARY, vec![0; 10])]);
+        let err = read_model_description(&path).unwrap_err().to_string();
+        assert!(err.contains("missing"), "{err}");
+        // Declared sizes count against the limits, without inflating anything.
+        let path = archive(
+            dir.path(),
+            &[
+                ("modelDescription.xml", XML.as_bytes().to_vec()),
+                (BINARY, vec![0; 5000]),
+            ],
+        );
+        let tight = Limits {
+            max_entry_bytes: 4000,
+            ..Limits::default()
+        };
+        assert!(read_model_description_with_limits(&path, tight).is_err());
+        let tiny = Limits {
+            max_entry_bytes: 10,
+            ..Limits::default()
+        };
+        let only_xml = archive(
+            dir.path(),
+            &[("modelDescription.xml", XML.as_bytes().to_vec())],
+        );
+        assert!(read_model_description_with_limits(&only_xml, tiny).is_err());
+    }
 }
