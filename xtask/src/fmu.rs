@@ -154,6 +154,7 @@ fn package(spec: &FmuSpec, out_dir: &Path) -> anyhow::Result<PathBuf> {
     let xml = model_description(spec)?;
     let lib = release_dir().join(format!("lib{}.so", spec.library));
     let lib_bytes = std::fs::read(&lib).with_context(|| format!("reading {}", lib.display()))?;
+    check_no_debug_info(spec, &lib, &lib_bytes)?;
     let mut resources = Vec::new();
     for dir in spec.resources {
         collect_files(&workspace::root().join(dir), "", &mut resources)?;
@@ -195,6 +196,55 @@ fn package(spec: &FmuSpec, out_dir: &Path) -> anyhow::Result<PathBuf> {
     std::fs::rename(&tmp_path, &final_path)
         .with_context(|| format!("renaming to {}", final_path.display()))?;
     Ok(final_path)
+}
+
+/// Refuses a binary that carries debug info: importers inflate the whole `.so` at every start,
+/// and debug info is most of it (the symbols a backtrace needs stay).
+fn check_no_debug_info(spec: &FmuSpec, lib: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    let Some(sections) = elf_sections(bytes) else {
+        return Ok(()); // not a 64-bit little-endian ELF: nothing to check on this platform
+    };
+    let debug: u64 = sections
+        .iter()
+        .filter(|(name, _)| name.starts_with(".debug_"))
+        .map(|(_, size)| size)
+        .sum();
+    ensure!(
+        debug == 0,
+        "{} carries {debug} bytes of debug info; add to the workspace Cargo.toml:\n\
+         [profile.release.package.{}]\nstrip = \"debuginfo\"",
+        lib.display(),
+        spec.package
+    );
+    Ok(())
+}
+
+/// `(name, size)` of every section of a 64-bit little-endian ELF file, `None` if `bytes` is not
+/// one (or is truncated).
+fn elf_sections(bytes: &[u8]) -> Option<Vec<(String, u64)>> {
+    let u16_at = |o: usize| Some(u16::from_le_bytes(bytes.get(o..o + 2)?.try_into().ok()?));
+    let u32_at = |o: usize| Some(u32::from_le_bytes(bytes.get(o..o + 4)?.try_into().ok()?));
+    let u64_at = |o: usize| Some(u64::from_le_bytes(bytes.get(o..o + 8)?.try_into().ok()?));
+    // e_ident: magic, ELFCLASS64, ELFDATA2LSB.
+    if bytes.get(..6)? != b"\x7fELF\x02\x01" {
+        return None;
+    }
+    let shoff = usize::try_from(u64_at(0x28)?).ok()?;
+    let (shentsize, shnum, shstrndx) = (
+        usize::from(u16_at(0x3a)?),
+        usize::from(u16_at(0x3c)?),
+        usize::from(u16_at(0x3e)?),
+    );
+    let header = |i: usize| shoff + i * shentsize;
+    let strtab = usize::try_from(u64_at(header(shstrndx) + 0x18)?).ok()?;
+    (0..shnum)
+        .map(|i| {
+            let name_at = strtab + usize::try_from(u32_at(header(i))?).ok()?;
+            let len = bytes.get(name_at..)?.iter().position(|&b| b == 0)?;
+            let name = String::from_utf8_lossy(&bytes[name_at..name_at + len]).into_owned();
+            Some((name, u64_at(header(i) + 0x20)?))
+        })
+        .collect()
 }
 
 /// Regular files under `dir` as (zip-relative name with `/`, source path); links are refused.
@@ -251,6 +301,29 @@ mod tests {
             .to_string()
             .contains("trrex_cylinder"));
         assert_eq!(selected(&Args::default()).unwrap().len(), FMUS.len());
+    }
+
+    #[test]
+    fn elf_sections_are_read_and_debug_info_is_refused() {
+        // This test binary itself: an ELF built with debug info.
+        let exe = std::fs::read(std::env::current_exe().unwrap()).unwrap();
+        let sections = elf_sections(&exe).expect("the test binary is an ELF");
+        let has = |n: &str| sections.iter().any(|(name, size)| name == n && *size > 0);
+        assert!(has(".text") && has(".symtab"), "{sections:?}");
+        let spec = FMUS[0];
+        let debug = sections
+            .iter()
+            .any(|(n, s)| n.starts_with(".debug_") && *s > 0);
+        match check_no_debug_info(&spec, Path::new("x.so"), &exe) {
+            Err(e) => assert!(
+                debug && e.to_string().contains("strip = \"debuginfo\""),
+                "{e}"
+            ),
+            Ok(()) => assert!(!debug, "debug sections were not noticed"),
+        }
+        assert!(elf_sections(b"not an ELF file at all").is_none());
+        assert!(elf_sections(&exe[..100]).is_none(), "truncated");
+        assert!(check_no_debug_info(&spec, Path::new("x.txt"), b"text").is_ok());
     }
 
     #[test]
