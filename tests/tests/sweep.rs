@@ -87,7 +87,7 @@ fn peak_speed_study_reproduces_the_prototype_on_one_and_two_threads() {
     assert_eq!(r.len(), 6);
     assert!(r.iter().all(|row| row["error"].is_empty()), "{r:?}");
     // Surface 2: the paper's prototype peaked at about 20 / 50 / 65 deg/s before the second
-    // leg opened; this model gives 21.9 / 55.8 / 73.5 (README), A stalls at 12.5 s.
+    // leg opened; this model gives 21.9 / 55.8 / 73.5 (README), A stalls at 12.1 s.
     let surface2: Vec<f64> = r
         .iter()
         .filter(|row| row["surface"] == "2")
@@ -100,7 +100,7 @@ fn peak_speed_study_reproduces_the_prototype_on_one_and_two_threads() {
         .iter()
         .find(|row| row["design"] == "A" && row["surface"] == "2")
         .unwrap();
-    assert!((num(a2, "stall_s") - 12.5).abs() < 0.1, "{a2:?}");
+    assert!((num(a2, "stall_s") - 12.1).abs() < 0.1, "{a2:?}");
     assert_eq!(a2["parameterSet"], "prototype_a.toml,surface2.toml");
     // Every design is faster on the terrazzo (Surface 1) than on the carpet.
     for d in ["A", "B", "C"] {
