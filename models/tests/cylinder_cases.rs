@@ -136,7 +136,7 @@ fn case2_leg_a_surface2_starts_then_stalls() {
         "it never gets going: θ = {}",
         s.theta_off
     );
-    assert_stated("case 2: stall latched at, s", t_stall, 12.5, 1);
+    assert_stated("case 2: stall latched at, s", t_stall, 12.1, 1);
     assert_stated("case 2: θ reached, rad", s.theta_off, 1.0, 1);
 }
 

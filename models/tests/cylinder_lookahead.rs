@@ -102,6 +102,10 @@ fn answers_agree_with_landing_on_every_point() {
 fn a_snapshot_while_the_integrator_is_ahead_continues_bit_identically() {
     let mut sim = case1(true);
     stepped(&mut sim, 7.0 + 3.0 * H, |_, _| {});
+    assert!(
+        sim.ahead() > 0.0,
+        "the snapshot is taken while the integrator is ahead"
+    );
     let copy = sim.clone();
     let restored: Simulation = postcard::from_bytes(&postcard::to_stdvec(&sim).unwrap()).unwrap();
     let runs: Vec<Vec<u64>> = [sim, copy, restored]

@@ -384,6 +384,57 @@ mod tests {
         }
     }
 
+    /// Every output of the current point, as bits, and the rhs evaluations so far.
+    fn snapshot(m: &CylinderFmu) -> Vec<u64> {
+        let mut bits: Vec<u64> = variables::table()
+            .iter()
+            .filter(|v| v.vr >= vr::THETA && v.vr != vr::RHS_EVALUATIONS)
+            .map(|v| match v.ty {
+                VarType::Real => m.get_real(v).unwrap().to_bits(),
+                VarType::Boolean => u64::from(m.get_boolean(v).unwrap()),
+                _ => unreachable!("outputs are Real or Boolean"),
+            })
+            .collect();
+        let rhs = m.get_integer(var(vr::RHS_EVALUATIONS, VarType::Integer));
+        bits.push(rhs.unwrap() as u64);
+        bits
+    }
+
+    #[test]
+    fn a_state_saved_while_the_integrator_is_ahead_continues_bit_identically() {
+        // 1 ms steps, actuating, to 6.003 s: the integrator steps across the communication
+        // points and is ahead of the saved state. fmi2GetFMUstate / fmi2SetFMUstate clone the
+        // model; fmi2SerializeFMUstate / fmi2DeSerializeFMUstate go through these two.
+        let h = 1e-3;
+        let mut m = started();
+        for k in 0..6003 {
+            assert_eq!(m.do_step(k as f64 * h, h), StepOutcome::Complete);
+        }
+        snapshot(&m); // a cache filled at the point must not matter either
+        let ahead = m.simulation().unwrap().ahead();
+        assert!(
+            ahead > 0.0,
+            "the integrator is ahead of the saved point ({ahead} s)"
+        );
+        let got = m.clone();
+        let restored =
+            <CylinderFmu as FmuModel>::deserialize(&FmuModel::serialize(&m).unwrap(), None)
+                .unwrap();
+        let runs: Vec<Vec<Vec<u64>>> = [m, got, restored]
+            .into_iter()
+            .map(|mut m| {
+                (6003..9000)
+                    .map(|k| {
+                        assert_eq!(m.do_step(k as f64 * h, h), StepOutcome::Complete);
+                        snapshot(&m)
+                    })
+                    .collect()
+            })
+            .collect();
+        assert_eq!(runs[0], runs[1], "fmi2GetFMUstate / fmi2SetFMUstate");
+        assert_eq!(runs[0], runs[2], "serialized and deserialized");
+    }
+
     #[test]
     fn outputs_read_in_any_order_are_those_of_the_current_point() {
         // Reading θ alone, a force now and then, and everything in either order after a step

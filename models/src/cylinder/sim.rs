@@ -417,6 +417,11 @@ impl<const N: usize, M: RoverModel<N>> Runner<M, N> {
         self.integrator.set_enabled(on);
     }
 
+    /// How far the integrator is ahead of the current time (s): 0 when it is there.
+    pub fn ahead(&self) -> f64 {
+        self.integrator.ahead()
+    }
+
     fn on_event(&mut self, index: usize, t: f64) {
         let (theta, omega, _) = self.theta_omega_x();
         if index < Controller::EVENTS {
@@ -587,6 +592,12 @@ impl Simulation {
     /// steps). Switching restarts the integrator at the current point.
     pub fn set_look_ahead(&mut self, on: bool) {
         with_runner!(&mut self.engine, r => r.set_look_ahead(on));
+    }
+
+    /// How far the integrator is ahead of the current time (s): 0 when it is there (after a
+    /// change of the system, or with the look-ahead off); part of every snapshot.
+    pub fn ahead(&self) -> f64 {
+        with_runner!(&self.engine, r => r.ahead())
     }
 
     /// Work counters (rhs evaluations, accepted/rejected steps, events).

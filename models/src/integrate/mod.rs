@@ -34,6 +34,46 @@
 //!   branch before the switch; the caller switches and calls `restart`.
 //! - Invalid options or arguments (t_end before the state time or non-finite, bad tolerances or
 //!   step) give [`IntegrationError::BadInput`]; nothing panics.
+//!
+//! # How to adopt the look-ahead in a model driver (sphere, rover, tracked, lunar, ...)
+//!
+//! What it buys: at an importer's 1 ms communication steps the cylinder went from 182 k to 9 k
+//! right-hand-side evaluations for paper case 1 (the work of a free run), with the same
+//! trajectory. Steps, in the order a driver is changed:
+//!
+//! 1. **Field.** Replace the driver's `Dopri5` (or `FixedStep`) by a
+//!    `LookAhead<N>` built with `LookAhead::new(Stepper::Adaptive(dopri5))`. The current time
+//!    and state are `integrator.state()` (the *public point*, the last communication point),
+//!    never the stepper's, which may be up to one step ahead.
+//! 2. **`advance_to(t_end)`.** Loop: `integrator.answer(t_end)?` first (a point inside the last
+//!    step is answered without building the ODE system), else
+//!    `integrator.advance(&mut sys, &events, t_end, |t| next_limit(t))?`; on
+//!    [`Reach::Limit`] switch the branch and `restart()`, on [`Reach::Event`] handle it and
+//!    `restart()`, on [`Reach::Target`] stop. The loop to copy is in the [`lookahead`] module
+//!    documentation; `cylinder::sim::Runner::advance_to` is the worked example.
+//! 3. **Limits.** Everything that changes by itself at a known time and must not be stepped
+//!    across (a prescribed joint profile's breakpoints, a deadline, a scheduled mode change)
+//!    is returned by the closure: the earliest such time after `t`, `f64::INFINITY` for none.
+//! 4. **Inputs and parameters.** Every setter compares with the value it holds and returns if
+//!    it is unchanged (importers set every input at every step); a real change is applied and
+//!    followed by `integrator.restart()`. The same after a handled event, a limit, a mode
+//!    switch. A setter that restarts unconditionally gives the old cost back silently: test it.
+//! 5. **What the integrator may see ahead.** The ODE system and the event functions may depend
+//!    only on what changes at restarts (inputs, modes, controller state), never on something
+//!    updated per communication point: they are evaluated up to one step past the public point.
+//! 6. **FMU state.** Keep the whole driver (with its `LookAhead`) in the FMU's state, `Clone +
+//!    Serialize`: get/set/serialize state then continue bit for bit, look-ahead included.
+//!    `fmi2DoStep` is `advance_to(t + h)`; outputs are read from the public point.
+//! 7. **Tests to copy** (`models/tests/cylinder_lookahead.rs`, the cylinder FMU's `model.rs`):
+//!    1 ms steps cost about a free run's rhs evaluations; answers agree with
+//!    `set_enabled(false)` (landing on every point) within the tolerance; a snapshot taken
+//!    while `ahead() > 0` continues bit-identically (clone and serde); an input set to the
+//!    value it has does not restart.
+//! 8. **Packaging.** Add `[profile.release.package.<fmu crate>] strip = "debuginfo"` to the
+//!    workspace `Cargo.toml`: `cargo xtask fmu` refuses a binary that carries debug info.
+//!
+//! With [`Stepper::Fixed`] (stiff penalty models on RK4) every call still lands on its target
+//! (no dense output), so there is no gain, but the driver keeps the same shape.
 
 use nalgebra::SVector;
 
