@@ -200,31 +200,50 @@ fn free_halves_conserve_momentum_and_energy_through_taut_and_slack_phases() {
     assert!(slack_seen, "the line never went slack again");
 }
 
+/// The radial bounce: half masses `M1`, `M2` (kg), free length `L0` (m), approaching
+/// relative speed `V` (m/s) along x from just taut, with zero total momentum.
+const M1: f64 = 12.0;
+const M2: f64 = 8.0;
+const L0: f64 = 10.0;
+const V: f64 = 1.5;
+
+/// The two halves of the radial bounce on a line with parameters `p`, in free space.
+fn bounce(p: &TetherParams) -> (Halves, State) {
+    let sys = Halves {
+        tether: Tether::new(p),
+        m1: Some(M1),
+        m2: M2,
+        g: 0.0,
+        command: 0.0,
+    };
+    let y0 = state(
+        Vector3::new(L0, 0.0, 0.0),
+        Vector3::new(-V * M2 / (M1 + M2), 0.0, 0.0),
+        Vector3::new(V * M1 / (M1 + M2), 0.0, 0.0),
+        L0,
+    );
+    (sys, y0)
+}
+
+/// Integrates from `y0` until the line goes slack; the time (s) and state there.
+fn until_slack(sys: &mut Halves, y0: State) -> (f64, State) {
+    let mut ode = Dopri5::new(tight(), 0.0, y0);
+    let stop = ode.advance(sys, &Slack, 10.0).unwrap();
+    let Stop::Event { t, .. } = stop else {
+        panic!("the line never went slack: {stop:?}")
+    };
+    (t, *ode.state().1)
+}
+
 #[test]
 fn elastic_bounce_lasts_half_a_period_and_returns_the_speed() {
     // Radial approach along x from just taut: the taut phase is half a period of the
     // two-mass oscillator, ω = √(k/μ), k = EA/L₀, μ = m₁m₂/(m₁+m₂), and the halves separate
     // again with the relative speed reversed (no damping).
-    let (m1, m2, l0, v) = (12.0, 8.0, 10.0, 1.5);
+    let (m1, m2, l0, v) = (M1, M2, L0, V);
     let p = elastic();
-    let mut sys = Halves {
-        tether: Tether::new(&p),
-        m1: Some(m1),
-        m2,
-        g: 0.0,
-        command: 0.0,
-    };
-    let y0 = state(
-        Vector3::new(l0, 0.0, 0.0),
-        Vector3::new(-v * m2 / (m1 + m2), 0.0, 0.0),
-        Vector3::new(v * m1 / (m1 + m2), 0.0, 0.0),
-        l0,
-    );
-    let mut ode = Dopri5::new(tight(), 0.0, y0);
-    let stop = ode.advance(&mut sys, &Slack, 10.0).unwrap();
-    let Stop::Event { t, .. } = stop else {
-        panic!("the line never went slack: {stop:?}")
-    };
+    let (mut sys, y0) = bounce(&p);
+    let (t, y) = until_slack(&mut sys, y0);
     let mu = m1 * m2 / (m1 + m2);
     let omega = (p.axial_stiffness / l0 / mu).sqrt();
     let half_period = std::f64::consts::PI / omega;
@@ -232,7 +251,6 @@ fn elastic_bounce_lasts_half_a_period_and_returns_the_speed() {
         (t - half_period).abs() < 1e-9,
         "taut for {t} s, closed form {half_period} s"
     );
-    let (_, y) = ode.state();
     let relative = y[9] - y[3];
     assert!(
         (relative + v).abs() < 1e-7,
@@ -245,32 +263,14 @@ fn damped_bounce_matches_the_clamped_oscillator_and_the_energy_balance_closes() 
     // With damping from the first touch (ε_d = 0) and L₀ fixed, the line is a linear
     // spring-dashpot k = EA/L₀, c = k·τ, damping ratio ζ = ωτ/2, that lets go when its force
     // reaches zero: the contact module's closed-form restitution of exactly that oscillator.
-    let (m1, m2, l0, v) = (12.0, 8.0, 10.0, 1.5);
+    let (m1, m2, l0, v) = (M1, M2, L0, V);
     let p = TetherParams {
         damping_strain: 0.0,
         ..locked()
     };
-    let mut sys = Halves {
-        tether: Tether::new(&p),
-        m1: Some(m1),
-        m2,
-        g: 0.0,
-        command: 0.0,
-    };
-    let y0 = state(
-        Vector3::new(l0, 0.0, 0.0),
-        Vector3::new(-v * m2 / (m1 + m2), 0.0, 0.0),
-        Vector3::new(v * m1 / (m1 + m2), 0.0, 0.0),
-        l0,
-    );
+    let (mut sys, y0) = bounce(&p);
     let e0 = sys.energy(&y0);
-    let mut ode = Dopri5::new(tight(), 0.0, y0);
-    let stop = ode.advance(&mut sys, &Slack, 10.0).unwrap();
-    assert!(
-        matches!(stop, Stop::Event { .. }),
-        "never went slack: {stop:?}"
-    );
-    let (_, y) = ode.state();
+    let (_, y) = until_slack(&mut sys, y0);
     let mu = m1 * m2 / (m1 + m2);
     let zeta = 0.5 * p.retardation_time * (p.axial_stiffness / l0 / mu).sqrt();
     let expected = restitution_from_damping_ratio(zeta);
@@ -281,7 +281,7 @@ fn damped_bounce_matches_the_clamped_oscillator_and_the_energy_balance_closes() 
     );
     let lost = y[14];
     assert!(lost > 0.0, "nothing dissipated: {lost} J");
-    let e = sys.energy(y);
+    let e = sys.energy(&y);
     assert!(
         (e + lost - e0).abs() < 1e-9 * e0,
         "KE + U = {e} J, dissipated {lost} J, initial {e0} J"
@@ -292,35 +292,16 @@ fn damped_bounce_matches_the_clamped_oscillator_and_the_energy_balance_closes() 
 fn a_hard_bounce_slips_the_clutch_and_the_drum_takes_the_energy() {
     // The same bounce with the built-in 200 N clutch: the peak tension (~870 N elastic) slips
     // it, the free length grows, and KE + U + drum work + dissipation stays constant.
-    let (m1, m2, l0, v) = (12.0, 8.0, 10.0, 1.5);
-    let mut sys = Halves {
-        tether: Tether::new(&params()),
-        m1: Some(m1),
-        m2,
-        g: 0.0,
-        command: 0.0,
-    };
-    let y0 = state(
-        Vector3::new(l0, 0.0, 0.0),
-        Vector3::new(-v * m2 / (m1 + m2), 0.0, 0.0),
-        Vector3::new(v * m1 / (m1 + m2), 0.0, 0.0),
-        l0,
-    );
+    let (mut sys, y0) = bounce(&params());
     let e0 = sys.energy(&y0);
-    let mut ode = Dopri5::new(tight(), 0.0, y0);
-    let stop = ode.advance(&mut sys, &Slack, 10.0).unwrap();
+    let (_, y) = until_slack(&mut sys, y0);
     assert!(
-        matches!(stop, Stop::Event { .. }),
-        "never went slack: {stop:?}"
-    );
-    let (_, y) = ode.state();
-    assert!(
-        y[12] > l0 + 1e-3,
+        y[12] > L0 + 1e-3,
         "the clutch paid out only {} m",
-        y[12] - l0
+        y[12] - L0
     );
     assert!(y[13] > 0.0, "the drum absorbed {} J", y[13]);
-    let balance = sys.energy(y) + y[13] + y[14] - e0;
+    let balance = sys.energy(&y) + y[13] + y[14] - e0;
     assert!(balance.abs() < 1e-9 * e0, "balance {balance} J of {e0} J");
 }
 
