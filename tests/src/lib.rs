@@ -33,14 +33,16 @@ fn nested_target() -> PathBuf {
 static BUILD: Mutex<()> = Mutex::new(());
 
 /// What every packaged FMU is built from besides its own crate: the physics, the export layer,
-/// the packaging code and the lock file (relative to the workspace root).
-const FMU_SOURCES: [&str; 6] = [
+/// the packaging code, the lock file and the workspace manifest, whose release profile (strip,
+/// LTO, per-crate settings) changes the binary (relative to the workspace root).
+const FMU_SOURCES: [&str; 7] = [
     "models/src",
     "models/params",
     "models/Cargo.toml",
     "fmu/fmi2",
     "xtask/src/fmu.rs",
     "Cargo.lock",
+    "Cargo.toml",
 ];
 
 /// `target/fmu/trrex_cylinder.fmu`, fresh (see [`packaged_fmu`]).

@@ -55,7 +55,7 @@ fn parallel(fmu: &Fmu) -> anyhow::Result<String> {
         .filter(|v| v.causality == "input");
     if inputs.clone().all(|v| v.ty == VarType::String) {
         return Ok(format!(
-            "3 threads x {N} steps; no numeric input to drive a third instance differently"
+            "3 threads x {N} steps; no Real, Integer or Boolean input to drive a third instance differently"
         ));
     }
     ensure!(
