@@ -4,8 +4,16 @@
 //! runs (SPEC "Rover FMU interface"): 1 roving, 2 transforming, 3 rolling, 4 tethered. Each mode
 //! is one variant of [`ModeState`], owning the simulation of that mode and answering the same
 //! questions (advance, inputs, the outputs common to every mode). So far only rolling exists;
-//! the roving / transformation / tether issue adds its variants and a `mode_request` input
-//! whose handling lives here ([`ModeState::request`]) without renaming anything.
+//! the roving / transformation / tether issue adds its variants without renaming anything.
+//!
+//! # Mode requests
+//!
+//! The Integer input `mode_request` (same codes; 0 = no request) asks for a switch. It acts on
+//! a *change* of its value, at the communication point where it is set (importers set every
+//! input at every step: holding a value asks once). [`ModeState::request`] honours it only when
+//! the transition exists and the rover can make it now; otherwise it is refused with the reason,
+//! the mode stays, the reason is logged under `logEvents` after the next step and the output
+//! `mode_refusals` counts it. To ask again, set another value (0) first.
 
 use crate::rolling::Rolling;
 use serde::{Deserialize, Serialize};
@@ -31,6 +39,16 @@ impl Mode {
             Mode::Transforming => 2,
             Mode::Rolling => 3,
             Mode::Tethered => 4,
+        }
+    }
+
+    /// Lower-case name, for messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Roving => "roving",
+            Mode::Transforming => "transforming",
+            Mode::Rolling => "rolling",
+            Mode::Tethered => "tethered",
         }
     }
 
@@ -162,18 +180,35 @@ impl ModeState {
         }
     }
 
-    /// A request to switch to mode `code`: refused with a reason unless the rover can honour it
-    /// in its present state (only rolling exists so far).
-    pub fn request(&mut self, code: i32) -> Result<(), String> {
-        match Mode::from_code(code) {
-            Some(m) if m == self.mode() => Ok(()),
-            Some(m) => Err(format!(
-                "mode {} ({m:?}) is not available in this version of trrex.fmu; the rover stays in mode {} ({:?})",
-                code,
-                self.mode().code(),
-                self.mode()
-            )),
-            None => Err(format!("no mode {code} (1 roving, 2 transforming, 3 rolling, 4 tethered)")),
+    /// A request to switch to mode `code` (the `mode_request` input), at the present state.
+    ///
+    /// `Ok(true)`: switched; `Ok(false)`: nothing to do (0, "no request", or the mode that runs);
+    /// `Err(reason)`: refused, the mode stays. Only the transitions that exist are honoured;
+    /// the others are refused saying they are not built yet.
+    pub fn request(&mut self, code: i32) -> Result<bool, String> {
+        if code == 0 {
+            return Ok(false);
         }
+        let here = self.mode();
+        let Some(to) = Mode::from_code(code) else {
+            return Err(format!(
+                "mode_request = {code} is not a mode (1 roving, 2 transforming, 3 rolling, 4 tethered; 0 no request); the rover stays in mode {} ({})",
+                here.code(),
+                here.name()
+            ));
+        };
+        if to == here {
+            return Ok(false);
+        }
+        Err(format!(
+            "refused mode_request = {code} ({}) from mode {} ({}): the transition {} -> {} is not built yet in this version of trrex.fmu; the rover stays in mode {} ({})",
+            to.name(),
+            here.code(),
+            here.name(),
+            here.name(),
+            to.name(),
+            here.code(),
+            here.name()
+        ))
     }
 }

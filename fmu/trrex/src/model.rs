@@ -4,8 +4,9 @@
 //! simulation is built from the effective parameters at `fmi2EnterInitializationMode` (so
 //! outputs can be read in Initialization Mode) and again at `fmi2ExitInitializationMode`
 //! (exact parameters may still change in between). From then on inputs go straight to the
-//! running mode and `fmi2DoStep` is its `advance(t + h)`. The rover starts rolling (mode 3),
-//! the only mode so far.
+//! running mode and `fmi2DoStep` is its `advance(t + h)`. The rover starts rolling (mode 3);
+//! a change of `mode_request` is acted on where it is set ([`crate::mode`]): a refusal keeps
+//! the mode, counts in `mode_refusals` and is logged under `logEvents` after the next step.
 //!
 //! The FMU state is the whole struct: a clone for `fmi2GetFMUstate`, postcard bytes for
 //! serialization (the simulation's own serde snapshot, bit-exact).
@@ -39,6 +40,12 @@ pub struct TrrexFmu {
     cache: Cell<Option<RoverOutputs>>,
     /// Latched events already reported under logEvents.
     reported: Vec<String>,
+    /// The `mode_request` input as last set (0 = no request).
+    mode_request: i32,
+    /// Refused mode requests, in order: (model time s, reason).
+    refusals: Vec<(f64, String)>,
+    /// How many of `refusals` have been reported under logEvents.
+    reported_refusals: usize,
 }
 
 /// Index 0..8 of `r` in the leg group starting at `base`.
@@ -50,6 +57,17 @@ impl TrrexFmu {
     /// The running mode (after initialization).
     pub fn state(&self) -> Option<&ModeState> {
         self.state.as_ref()
+    }
+
+    /// Acts on the `mode_request` input at the present state: switches, or records why not.
+    fn apply_mode_request(&mut self) {
+        let Some(s) = &mut self.state else {
+            return;
+        };
+        self.cache.set(None);
+        if let Err(reason) = s.request(self.mode_request) {
+            self.refusals.push((s.time(), reason));
+        }
     }
 
     fn rebuild(&mut self) -> Result<(), String> {
@@ -124,6 +142,9 @@ impl FmuModel for TrrexFmu {
             build_error: None,
             cache: Cell::new(None),
             reported: Vec::new(),
+            mode_request: 0,
+            refusals: Vec::new(),
+            reported_refusals: 0,
         })
     }
 
@@ -185,6 +206,8 @@ impl FmuModel for TrrexFmu {
             vr::GAIT => return Ok(p.gait),
             vr::POSE => return Ok(p.pose),
             vr::STEER => return Ok(self.steer),
+            vr::MODE_REQUEST => return Ok(self.mode_request),
+            vr::MODE_REFUSALS => return Ok(i32::try_from(self.refusals.len()).unwrap_or(i32::MAX)),
             _ => {}
         }
         let o = self.outputs(var)?;
@@ -205,6 +228,14 @@ impl FmuModel for TrrexFmu {
                 s.set_steer(value);
             }
             self.steer = value;
+            return Ok(());
+        }
+        if var.vr == vr::MODE_REQUEST {
+            // A request acts when its value changes (see `mode`): holding it asks once.
+            if value != self.mode_request {
+                self.mode_request = value;
+                self.apply_mode_request();
+            }
             return Ok(());
         }
         self.params.set(Override::Integer(var.vr, value))
@@ -261,7 +292,10 @@ impl FmuModel for TrrexFmu {
     }
 
     fn exit_initialization(&mut self) -> Result<(), String> {
-        self.rebuild()
+        self.rebuild()?;
+        // A request set before initialization acts on the initial state.
+        self.apply_mode_request();
+        Ok(())
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> StepOutcome {
@@ -290,6 +324,10 @@ impl FmuModel for TrrexFmu {
                 events.push(format!("{what}, at t = {:.6} s", t + self.start_time));
             }
         }
+        for (t, reason) in &self.refusals[self.reported_refusals..] {
+            events.push(format!("{reason}, at t = {:.6} s", t + self.start_time));
+        }
+        self.reported_refusals = self.refusals.len();
         events
     }
 

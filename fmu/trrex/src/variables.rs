@@ -48,6 +48,7 @@ pub mod vr {
     pub const LEG_CMD: u32 = 100;
     pub const ACTUATE: u32 = 108;
     pub const STEER: u32 = 109;
+    pub const MODE_REQUEST: u32 = 120;
     pub const X: u32 = 200;
     pub const Y: u32 = 201;
     pub const Z: u32 = 202;
@@ -82,6 +83,7 @@ pub mod vr {
     pub const MODE: u32 = 280;
     pub const RHS_EVALUATIONS: u32 = 281;
     pub const INTERFERENCE_LEG: u32 = 282;
+    pub const MODE_REFUSALS: u32 = 300;
 }
 
 /// The table (built once from the defaults; immutable afterwards).
@@ -229,6 +231,13 @@ fn build(d: &Params) -> Vec<Variable> {
         max: Some(1.0),
         description: "steering by the gait (controlled rolling): +1 turn left, -1 turn right, 0 straight; each pair then opens only its leg on the side to turn toward",
         ..Variable::new("steer", vr::STEER, T::Integer, C::Input)
+    });
+    t.push(Variable {
+        start: Start::Integer(0),
+        min: Some(0.0),
+        max: Some(4.0),
+        description: "request a mode switch (1 roving, 2 transforming, 3 rolling, 4 tethered; 0 no request), acted on when the value changes; refused with the reason logged under logEvents when the rover cannot make it now, the mode then stays",
+        ..Variable::new("mode_request", vr::MODE_REQUEST, T::Integer, C::Input)
     });
     let m = Some("m");
     let ms = Some("m/s");
@@ -411,6 +420,11 @@ fn build(d: &Params) -> Vec<Variable> {
             "interference_leg",
             vr::INTERFERENCE_LEG,
             "the leg (1-8) that interfered first, 0 if none",
+        ),
+        (
+            "mode_refusals",
+            vr::MODE_REFUSALS,
+            "mode requests refused so far (each reason is logged under logEvents)",
         ),
     ] {
         t.push(output(name, vr, T::Integer, None, description));

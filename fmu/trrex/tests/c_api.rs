@@ -320,3 +320,70 @@ fn external_legs_follow_their_commands_and_interference_names_the_leg() {
     assert!(real(c, vr::LEG_GAMMA).abs() < 1e-12, "leg 1 stays closed");
     unsafe { fmi2FreeInstance(c) };
 }
+
+#[test]
+fn mode_requests_that_cannot_be_honoured_are_refused_logged_and_change_nothing() {
+    let run = |requests: bool| {
+        let log = Log::default();
+        let c = instantiate(&log);
+        unsafe {
+            assert_eq!(
+                fmi2SetDebugLogging(c, FMI2_TRUE, 0, std::ptr::null()),
+                Fmi2Status::OK
+            )
+        };
+        init(c, 10.0);
+        assert_eq!(int(c, vr::MODE), 3);
+        assert_eq!(
+            unsafe { fmi2SetBoolean(c, &vr::ACTUATE, 1, &FMI2_TRUE) },
+            Fmi2Status::OK
+        );
+        let mut t = 0.0;
+        let mut xs = Vec::new();
+        for k in 0..200 {
+            if requests {
+                // Each asks once: 1, held for ten steps; 3 (the mode that runs); 2; 0; 4.
+                let r = match k {
+                    20..=29 => 1,
+                    40 => 3,
+                    60 => 2,
+                    80 => 0,
+                    100.. => 4,
+                    _ => 0,
+                };
+                assert_eq!(set_int(c, vr::MODE_REQUEST, r), Fmi2Status::OK);
+                assert_eq!(int(c, vr::MODE_REQUEST), r);
+            }
+            assert_eq!(unsafe { fmi2DoStep(c, t, 0.02, 1) }, Fmi2Status::OK);
+            t += 0.02;
+            assert_eq!(int(c, vr::MODE), 3, "the mode stays at step {k}");
+            xs.push(real(c, vr::X).to_bits());
+        }
+        let refusals = int(c, vr::MODE_REFUSALS);
+        let logged: Vec<String> = log
+            .entries()
+            .iter()
+            .filter(|(_, cat, m)| cat == "logEvents" && m.starts_with("refused mode_request"))
+            .map(|(_, _, m)| m.clone())
+            .collect();
+        unsafe { fmi2FreeInstance(c) };
+        (xs, refusals, logged)
+    };
+    let (plain, none, quiet) = run(false);
+    let (asked, refusals, logged) = run(true);
+    assert_eq!((none, quiet.len()), (0, 0));
+    assert_eq!(refusals, 3, "1, 2 and 4 refused, each once: {logged:?}");
+    assert_eq!(logged.len(), 3, "{logged:?}");
+    for (msg, code) in logged
+        .iter()
+        .zip(["1 (roving)", "2 (transforming)", "4 (tethered)"])
+    {
+        assert!(msg.contains(code) && msg.contains("not built yet"), "{msg}");
+        assert!(msg.contains("stays in mode 3 (rolling)"), "{msg}");
+    }
+    assert!(logged[0].contains("at t = 0.400000 s"), "{}", logged[0]);
+    assert_eq!(
+        plain, asked,
+        "refused requests leave the rolling run bit for bit"
+    );
+}
