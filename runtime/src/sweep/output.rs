@@ -70,12 +70,33 @@ fn writer<W: Write>(w: W) -> csv::Writer<W> {
         .from_writer(w)
 }
 
-/// Writes `rows` (sorted by case) under `header` to `path`, atomically.
+/// The folder of `path` (`.` for a bare file name).
+fn folder(path: &Path) -> &Path {
+    let dir = path.parent().filter(|p| !p.as_os_str().is_empty());
+    dir.unwrap_or(Path::new("."))
+}
+
+/// Name prefix of the temporary file a rewrite of `path` goes through: `.results.csv.`, so a
+/// file left behind by a process killed mid-rewrite is recognisably ours (and hidden).
+fn partial_prefix(path: &Path) -> String {
+    let name = path
+        .file_name()
+        .map_or("results".into(), |n| n.to_string_lossy());
+    format!(".{name}.")
+}
+
+/// Suffix of those temporary files.
+const PARTIAL_SUFFIX: &str = ".partial";
+
+/// Writes `rows` (sorted by case) under `header` to `path`, atomically: through a temporary
+/// file beside it (`.<name>.XXXXXX.partial`), renamed over `path` when complete.
 pub fn write_sorted(path: &Path, header: &[String], rows: &mut [Row]) -> Result<(), MasterError> {
     rows.sort_by_key(|r| r.case);
-    let dir = path.parent().filter(|p| !p.as_os_str().is_empty());
-    let dir = dir.unwrap_or(Path::new("."));
-    let tmp = tempfile::NamedTempFile::new_in(dir).map_err(|e| io(path, e))?;
+    let tmp = tempfile::Builder::new()
+        .prefix(&partial_prefix(path))
+        .suffix(PARTIAL_SUFFIX)
+        .tempfile_in(folder(path))
+        .map_err(|e| io(path, e))?;
     {
         let mut w = writer(BufWriter::new(tmp.as_file()));
         w.write_record(header).map_err(|e| io(path, e))?;
@@ -194,6 +215,7 @@ pub fn open(
     keys: &HashMap<&str, usize>,
     restart: bool,
 ) -> Result<(Vec<Row>, Appender), MasterError> {
+    remove_partials(path);
     let mut kept = if path.exists() && !restart {
         rows_of_study(path, header, keys)?
     } else {
@@ -215,6 +237,23 @@ pub fn open(
             out,
         },
     ))
+}
+
+/// Removes the temporary files of rewrites of `path` that a killed sweep left behind (a
+/// SIGKILL skips the destructor that deletes them). Only files named by [`write_sorted`] are
+/// touched; a file that cannot be removed stays, and nothing depends on its absence.
+fn remove_partials(path: &Path) {
+    let prefix = partial_prefix(path);
+    let Ok(entries) = std::fs::read_dir(folder(path)) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name();
+        let name = name.to_string_lossy();
+        if name.starts_with(&prefix) && name.ends_with(PARTIAL_SUFFIX) {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
 }
 
 /// The file of shard `k` of `n` beside the study's result file `out`:
@@ -309,6 +348,35 @@ mod tests {
         let (kept, _) = open(&path, &header, &keys, true).unwrap();
         assert!(kept.is_empty());
         assert_eq!(read(&path).unwrap().1.len(), 0);
+    }
+
+    #[test]
+    fn a_rewrite_left_behind_by_a_kill_is_removed_by_the_next_run() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("r.csv");
+        let header: Vec<String> = ["case", "v", "error", "key"].map(String::from).to_vec();
+        write_sorted(&path, &header, &mut [row(0, "k0")]).unwrap();
+        // What a SIGKILL during the rewrite leaves, and files that are not ours.
+        let left = dir.path().join(".r.csv.a1B2c3.partial");
+        let others = [".s.csv.x.partial", "r.csv.partial", ".r.csv.notes"];
+        std::fs::write(&left, "case,v\n0,").unwrap();
+        for o in others {
+            std::fs::write(dir.path().join(o), "").unwrap();
+        }
+        let keys: HashMap<&str, usize> = [("k0", 0)].into_iter().collect();
+        let (kept, _) = open(&path, &header, &keys, false).unwrap();
+        assert_eq!(kept.len(), 1);
+        assert!(!left.exists(), "the partial rewrite of r.csv was left");
+        for o in others {
+            assert!(dir.path().join(o).exists(), "{o} is not ours, yet removed");
+        }
+        // The rewrite itself leaves only the result file (and the others).
+        let names: Vec<_> = std::fs::read_dir(dir.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.ends_with(PARTIAL_SUFFIX) && n.starts_with(".r.csv."))
+            .collect();
+        assert!(names.is_empty(), "{names:?}");
     }
 
     #[test]
