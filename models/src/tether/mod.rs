@@ -1,5 +1,6 @@
 //! The tether between TRREx's two halves: an elastic line that only pulls, paid out and hauled
-//! in by a winch with a reel-speed limit and a tension-limiting slip clutch.
+//! in by a winch with a reel-speed limit and a tension-limiting slip clutch; and the tethered
+//! mode that uses it ([`halves`]: the two halves on a [`crater`], anchor, winching, re-docking).
 //!
 //! The dissertation (ch. 2, "Detachable tethered halves", "Exploring craters") describes the
 //! operation — the halves detach, one anchors on a crater rim and winches the other down the
@@ -76,11 +77,14 @@
 //! return both, so that a simulation can check that the balance closes — the test that catches a
 //! wrong sign in the winch or in the line.
 
+pub mod crater;
 pub mod element;
+pub mod halves;
 pub mod line;
 pub mod params;
 pub mod winch;
 
 pub use element::{Attachment, Tether, TetherState};
+pub use halves::{Halves, HalvesConfig, HalvesOutputs};
 pub use params::TetherParams;
 pub use winch::Winch;
