@@ -243,6 +243,8 @@ fn a_snapshot_taken_mid_winching_continues_bit_for_bit() {
             .collect::<Vec<_>>()
     };
     let a = run(&mut h);
-    assert_eq!(a, run(&mut copy));
-    assert_eq!(a, run(&mut restored));
+    for (what, b) in [("clone", run(&mut copy)), ("postcard", run(&mut restored))] {
+        let first = a.iter().zip(&b).position(|(x, y)| x != y);
+        assert_eq!(first, None, "the {what} snapshot departs at step {first:?}");
+    }
 }

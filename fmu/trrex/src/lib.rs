@@ -2,8 +2,9 @@
 //!
 //! One FMU holds every locomotion mode of the rover ([`mode`]); the Integer output `mode` says
 //! which runs (1 roving, 2 transforming, 3 rolling, 4 tethered). This version has the rolling
-//! mode ([`rolling`]: the spherical TRREx of `trrex_models::sphere`); the others come with the
-//! roving/transformation/tether issue without renaming anything. The variable table
+//! mode ([`rolling`]: the spherical TRREx of `trrex_models::sphere`) and the tethered mode
+//! ([`tethered`]: the two halves of `trrex_models::tether::halves` on a crater); roving and
+//! transforming come later without renaming anything. The variable table
 //! ([`variables`], names fixed by SPEC "Rover FMU interface") and the glue ([`model`]) sit on
 //! the shared FMI layer `trrex-fmi2`; parameter precedence (defaults < `parameterSet` files from
 //! `resources/` < explicitly set values) is in [`params`].
@@ -16,6 +17,7 @@ pub mod mode;
 pub mod model;
 pub mod params;
 pub mod rolling;
+pub mod tethered;
 pub mod variables;
 
 pub use model::TrrexFmu;

@@ -3,8 +3,11 @@
 //! `trrex.fmu` holds every locomotion mode of the rover; the Integer output `mode` says which one
 //! runs (SPEC "Rover FMU interface"): 1 roving, 2 transforming, 3 rolling, 4 tethered. Each mode
 //! is one variant of [`ModeState`], owning the simulation of that mode and answering the same
-//! questions (advance, inputs, the outputs common to every mode). So far only rolling exists;
-//! the roving / transformation / tether issue adds its variants without renaming anything.
+//! questions (advance, inputs, the outputs common to every mode). Rolling (3) and tethered (4)
+//! exist, with the transitions 3 → 4 (split) and 4 → 3 (close after re-docking), each honoured
+//! only when the rover can make it ([`Rolling::why_not_split`],
+//! [`Tethered::why_not_close`]); roving and transforming are added later without renaming
+//! anything.
 //!
 //! # Mode requests
 //!
@@ -15,7 +18,9 @@
 //! the mode stays, the reason is logged under `logEvents` after the next step and the output
 //! `mode_refusals` counts it. To ask again, set another value (0) first.
 
+use crate::params::Params;
 use crate::rolling::Rolling;
+use crate::tethered::{self, Tethered};
 use serde::{Deserialize, Serialize};
 
 /// A locomotion mode (the codes of the `mode` output).
@@ -93,6 +98,28 @@ pub struct RoverOutputs {
     /// The leg (1-8) that interfered first, 0 if none.
     pub interference_leg: i32,
     pub mode: i32,
+    /// Centres of half 1 and half 2 (m); both the sphere's centre while closed.
+    pub half: [[f64; 3]; 2],
+    /// Tether tension (N), free length (m), separation of the halves (m).
+    pub tether_tension: f64,
+    pub tether_length: f64,
+    pub tether_separation: f64,
+    /// The halves are joined.
+    pub docked: bool,
+    /// Distance the anchor point has dragged (m).
+    pub anchor_drag: f64,
+}
+
+/// What a mode switch needs besides the running mode: the parameters and the inputs as set.
+#[derive(Clone, Copy, Debug)]
+#[allow(missing_docs)]
+pub struct Inputs<'a> {
+    pub params: &'a Params,
+    pub leg_cmd: [f64; 8],
+    pub actuate: bool,
+    pub steer: i32,
+    pub winch_speed: f64,
+    pub anchor: bool,
 }
 
 /// Why a step did not complete.
@@ -114,6 +141,8 @@ pub enum StepFailure {
 pub enum ModeState {
     /// The spherical rover rolling.
     Rolling(Box<Rolling>),
+    /// The two halves apart on the tether (or re-docked, not yet closed).
+    Tethered(Box<Tethered>),
 }
 
 impl ModeState {
@@ -121,6 +150,7 @@ impl ModeState {
     pub fn mode(&self) -> Mode {
         match self {
             ModeState::Rolling(_) => Mode::Rolling,
+            ModeState::Tethered(_) => Mode::Tethered,
         }
     }
 
@@ -128,6 +158,7 @@ impl ModeState {
     pub fn time(&self) -> f64 {
         match self {
             ModeState::Rolling(r) => r.time(),
+            ModeState::Tethered(h) => h.time(),
         }
     }
 
@@ -135,13 +166,15 @@ impl ModeState {
     pub fn advance(&mut self, t: f64) -> Result<(), StepFailure> {
         match self {
             ModeState::Rolling(r) => r.advance(t),
+            ModeState::Tethered(h) => h.advance(t),
         }
     }
 
-    /// Commands leg `j` (0-based).
+    /// Commands leg `j` (0-based); kept for the next rolling phase while split.
     pub fn set_leg_command(&mut self, j: usize, cmd: f64) -> Result<(), String> {
         match self {
             ModeState::Rolling(r) => r.set_leg_command(j, cmd),
+            ModeState::Tethered(_) => Ok(()),
         }
     }
 
@@ -149,6 +182,7 @@ impl ModeState {
     pub fn set_steer(&mut self, side: i32) {
         match self {
             ModeState::Rolling(r) => r.set_steer(side),
+            ModeState::Tethered(_) => {}
         }
     }
 
@@ -156,6 +190,7 @@ impl ModeState {
     pub fn set_actuate(&mut self, on: bool) {
         match self {
             ModeState::Rolling(r) => r.set_actuate(on),
+            ModeState::Tethered(_) => {}
         }
     }
 
@@ -163,6 +198,7 @@ impl ModeState {
     pub fn outputs(&self) -> RoverOutputs {
         match self {
             ModeState::Rolling(r) => r.outputs(),
+            ModeState::Tethered(h) => h.outputs(),
         }
     }
 
@@ -170,6 +206,7 @@ impl ModeState {
     pub fn rhs_evaluations(&self) -> u64 {
         match self {
             ModeState::Rolling(r) => r.rhs_evaluations(),
+            ModeState::Tethered(h) => h.rhs_evaluations(),
         }
     }
 
@@ -177,6 +214,7 @@ impl ModeState {
     pub fn latched_events(&self) -> Vec<(&'static str, f64)> {
         match self {
             ModeState::Rolling(r) => r.latched_events(),
+            ModeState::Tethered(_) => Vec::new(),
         }
     }
 
@@ -185,7 +223,7 @@ impl ModeState {
     /// `Ok(true)`: switched; `Ok(false)`: nothing to do (0, "no request", or the mode that runs);
     /// `Err(reason)`: refused, the mode stays. Only the transitions that exist are honoured;
     /// the others are refused saying they are not built yet.
-    pub fn request(&mut self, code: i32) -> Result<bool, String> {
+    pub fn request(&mut self, code: i32, inputs: &Inputs) -> Result<bool, String> {
         if code == 0 {
             return Ok(false);
         }
@@ -199,6 +237,52 @@ impl ModeState {
         };
         if to == here {
             return Ok(false);
+        }
+        let refuse = |why: String| {
+            Err(format!(
+                "refused mode_request = {code} ({}) from mode {} ({}): {why}; the rover stays in mode {} ({})",
+                to.name(),
+                here.code(),
+                here.name(),
+                here.code(),
+                here.name()
+            ))
+        };
+        match (&*self, to) {
+            (ModeState::Rolling(r), Mode::Tethered) => {
+                if let Some(why) = r.why_not_split(inputs) {
+                    return refuse(why);
+                }
+                let config = match tethered::config(inputs.params) {
+                    Ok(c) => c,
+                    Err(e) => return refuse(e),
+                };
+                let split = Tethered::split(
+                    config,
+                    r.time(),
+                    &r.outputs(),
+                    inputs.winch_speed,
+                    inputs.anchor,
+                );
+                match split {
+                    Ok(h) => *self = ModeState::Tethered(Box::new(h)),
+                    Err(e) => return refuse(e),
+                }
+                return Ok(true);
+            }
+            (ModeState::Tethered(h), Mode::Rolling) => {
+                if let Some(why) = h.why_not_close() {
+                    return refuse(why);
+                }
+                let o = h.outputs();
+                let closed = Rolling::resume(inputs, h.time(), o.position, h.euler_at_split());
+                match closed {
+                    Ok(r) => *self = ModeState::Rolling(Box::new(r)),
+                    Err(e) => return refuse(e),
+                }
+                return Ok(true);
+            }
+            _ => {}
         }
         Err(format!(
             "refused mode_request = {code} ({}) from mode {} ({}): the transition {} -> {} is not built yet in this version of trrex.fmu; the rover stays in mode {} ({})",

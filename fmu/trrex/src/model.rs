@@ -11,7 +11,7 @@
 //! The FMU state is the whole struct: a clone for `fmi2GetFMUstate`, postcard bytes for
 //! serialization (the simulation's own serde snapshot, bit-exact).
 
-use crate::mode::{ModeState, RoverOutputs, StepFailure};
+use crate::mode::{Inputs, ModeState, RoverOutputs, StepFailure};
 use crate::params::{Override, ParamLayers};
 use crate::rolling::Rolling;
 use crate::variables::{self, vr};
@@ -30,6 +30,9 @@ pub struct TrrexFmu {
     leg_cmd: [f64; 8],
     actuate: bool,
     steer: i32,
+    /// Tethered-mode inputs as set (m/s; anchor on).
+    winch_speed: f64,
+    anchor: bool,
     state: Option<ModeState>,
     /// Experiment start time, s: the model clock starts at 0 there.
     start_time: f64,
@@ -65,7 +68,15 @@ impl TrrexFmu {
             return;
         };
         self.cache.set(None);
-        if let Err(reason) = s.request(self.mode_request) {
+        let inputs = Inputs {
+            params: self.params.effective(),
+            leg_cmd: self.leg_cmd,
+            actuate: self.actuate,
+            steer: self.steer,
+            winch_speed: self.winch_speed,
+            anchor: self.anchor,
+        };
+        if let Err(reason) = s.request(self.mode_request, &inputs) {
             self.refusals.push((s.time(), reason));
         }
     }
@@ -137,6 +148,8 @@ impl FmuModel for TrrexFmu {
             leg_cmd: [0.0; 8],
             actuate: false,
             steer: 0,
+            winch_speed: 0.0,
+            anchor: false,
             state: None,
             start_time: 0.0,
             build_error: None,
@@ -159,7 +172,14 @@ impl FmuModel for TrrexFmu {
         if let Some(j) = leg(var.vr, vr::LEG_CMD) {
             return Ok(self.leg_cmd[j]);
         }
+        if var.vr == vr::WINCH_SPEED {
+            return Ok(self.winch_speed);
+        }
         let o = self.outputs(var)?;
+        if (vr::HALF..vr::HALF + 6).contains(&var.vr) {
+            let k = (var.vr - vr::HALF) as usize;
+            return Ok(o.half[k / 3][k % 3]);
+        }
         if let Some(j) = leg(var.vr, vr::LEG_GAMMA) {
             return Ok(o.gamma[j]);
         }
@@ -184,6 +204,10 @@ impl FmuModel for TrrexFmu {
             vr::SPEED => o.speed,
             vr::ROLLING_RATE => o.rolling_rate,
             vr::CONTACT_AZIMUTH => o.contact_azimuth,
+            vr::TETHER_TENSION => o.tether_tension,
+            vr::TETHER_LENGTH => o.tether_length,
+            vr::TETHER_SEPARATION => o.tether_separation,
+            vr::ANCHOR_DRAG => o.anchor_drag,
             _ => return Err(format!("`{}` is not a Real of trrex", var.name)),
         })
     }
@@ -195,6 +219,14 @@ impl FmuModel for TrrexFmu {
                 s.set_leg_command(j, value)?;
             }
             self.leg_cmd[j] = value;
+            return Ok(());
+        }
+        if var.vr == vr::WINCH_SPEED {
+            if let Some(ModeState::Tethered(h)) = &mut self.state {
+                self.cache.set(None);
+                h.set_winch_speed(value);
+            }
+            self.winch_speed = value;
             return Ok(());
         }
         self.params.set(Override::Real(var.vr, value))
@@ -245,17 +277,29 @@ impl FmuModel for TrrexFmu {
         if var.vr == vr::ACTUATE {
             return Ok(self.actuate);
         }
+        if var.vr == vr::ANCHOR {
+            return Ok(self.anchor);
+        }
         let o = self.outputs(var)?;
         Ok(match var.vr {
             vr::SLIPPING => o.slipping,
             vr::INTERFERENCE => o.interference,
             vr::STALLED => o.stalled,
             vr::LIFTED => o.lifted,
+            vr::DOCKED => o.docked,
             _ => return Err(format!("`{}` is not a Boolean of trrex", var.name)),
         })
     }
 
     fn set_boolean(&mut self, var: &Variable, value: bool) -> Result<(), String> {
+        if var.vr == vr::ANCHOR {
+            if let Some(ModeState::Tethered(h)) = &mut self.state {
+                self.cache.set(None);
+                h.set_anchor(value);
+            }
+            self.anchor = value;
+            return Ok(());
+        }
         if var.vr != vr::ACTUATE {
             return Err(format!("`{}` cannot be set", var.name));
         }

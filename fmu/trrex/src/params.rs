@@ -53,6 +53,16 @@ pub struct Params {
     pub gait: i32,
     /// 1 case-study pose of the gait, 0 roll0/pitch0/yaw0.
     pub pose: i32,
+    /// Tethered mode: x of the crater's rim edge (m).
+    pub crater_rim_x: f64,
+    /// Tethered mode: crater depth (m).
+    pub crater_depth: f64,
+    /// Tethered mode: slope of the crater's inner walls (rad).
+    pub crater_wall_angle: f64,
+    /// Tethered mode: width of the crater floor (m).
+    pub crater_floor_width: f64,
+    /// Tethered mode: holding force of the anchored half over its normal load (-).
+    pub anchor_mu: f64,
 }
 
 impl Params {
@@ -60,6 +70,7 @@ impl Params {
     pub fn defaults() -> Self {
         let cfg =
             SphereConfig::case_study("case1", GaitKind::EndOverEnd).expect("built-in case study");
+        let tethered = trrex_models::tether::HalvesConfig::builtin();
         let mut p = Self {
             ds: 0.0,
             h1: 0.0,
@@ -87,6 +98,11 @@ impl Params {
             opening_angle: cfg.actuator.opening_angle,
             gait: cfg.gait.code(),
             pose: 1,
+            crater_rim_x: tethered.crater.rim_x,
+            crater_depth: tethered.crater.depth,
+            crater_wall_angle: tethered.crater.wall_angle,
+            crater_floor_width: tethered.crater.floor_width,
+            anchor_mu: tethered.anchor.mu,
         };
         p.apply_chassis(&cfg.rover.chassis);
         p.apply_legs(&cfg.rover.legs);
@@ -171,6 +187,11 @@ impl Params {
             vr::PITCH0 => &mut self.pitch0,
             vr::YAW0 => &mut self.yaw0,
             vr::OPENING_ANGLE => &mut self.opening_angle,
+            vr::CRATER_RIM_X => &mut self.crater_rim_x,
+            vr::CRATER_DEPTH => &mut self.crater_depth,
+            vr::CRATER_WALL_ANGLE => &mut self.crater_wall_angle,
+            vr::CRATER_FLOOR_WIDTH => &mut self.crater_floor_width,
+            vr::ANCHOR_MU => &mut self.anchor_mu,
             _ => return None,
         })
     }

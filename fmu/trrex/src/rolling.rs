@@ -5,17 +5,30 @@
 //! (`SphereConfig::case_study`: the prototype's leg actuator, the one gait setting, monitor
 //! thresholds, integrator tolerances); FMU parameters replace the parts they name.
 
-use crate::mode::{RoverOutputs, StepFailure};
+use crate::mode::{Inputs, RoverOutputs, StepFailure};
 use crate::params::Params;
 use serde::{Deserialize, Serialize};
 use trrex_models::sphere::gait::GaitKind;
 use trrex_models::sphere::params::SphereRover;
 use trrex_models::sphere::{Pose, Simulation, SphereConfig, SphereError};
 
+/// The tether's free length while the halves are joined (m): the line's minimum, `L_min`.
+fn docked_length() -> f64 {
+    static L: std::sync::OnceLock<f64> = std::sync::OnceLock::new();
+    *L.get_or_init(|| {
+        trrex_models::tether::HalvesConfig::builtin()
+            .tether
+            .length_min
+    })
+}
+
 /// The rolling sphere.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct Rolling {
     sim: Simulation,
+    /// Model time at which this rolling phase began (s): the simulation's own clock starts at 0
+    /// there (0 for the first phase; the re-dock time after a tethered phase).
+    epoch: f64,
 }
 
 /// The configuration for `p`.
@@ -59,7 +72,71 @@ impl Rolling {
         }
         sim.set_steer(steer);
         sim.set_actuate(actuate);
-        Ok(Self { sim })
+        Ok(Self { sim, epoch: 0.0 })
+    }
+
+    /// The sphere closed again at model time `t` (s) with its centre above `position` (m,
+    /// terrain frame; it rests on the plane) in the orientation `euler` (roll, pitch, yaw, rad),
+    /// at rest, with the inputs as set. The handover from the docked halves: same place, both
+    /// at rest (the switch is refused otherwise), so no jump in position, velocity or momentum.
+    pub fn resume(
+        inputs: &Inputs,
+        t: f64,
+        position: [f64; 3],
+        euler: [f64; 3],
+    ) -> Result<Self, String> {
+        let mut cfg = config(inputs.params)?;
+        cfg.pose = Pose {
+            x: position[0],
+            y: position[1],
+            roll: euler[0],
+            pitch: euler[1],
+            yaw: euler[2],
+        };
+        let mut sim = Simulation::new(cfg).map_err(|e| describe(&e))?;
+        for (j, cmd) in inputs.leg_cmd.into_iter().enumerate() {
+            sim.set_leg_command(j, cmd).map_err(|e| describe(&e))?;
+        }
+        sim.set_steer(inputs.steer);
+        sim.set_actuate(inputs.actuate);
+        Ok(Self { sim, epoch: t })
+    }
+
+    /// Why the sphere cannot split into its halves now, or `None` when it can: at rest, legs
+    /// closed and still, the gait off, on the level plateau before the crater's rim.
+    pub fn why_not_split(&self, inputs: &Inputs) -> Option<String> {
+        let o = self.sim.outputs();
+        let p = inputs.params;
+        if p.beta != 0.0 {
+            return Some(format!(
+                "the terrain is not level (beta = {} rad): the halves split on the crater's level rim plateau",
+                p.beta
+            ));
+        }
+        if inputs.actuate {
+            return Some("the gait is running (actuate is true)".into());
+        }
+        let spin = o.omega.iter().map(|w| w * w).sum::<f64>().sqrt();
+        if o.speed > 0.01 || spin > 0.05 {
+            return Some(format!(
+                "the sphere still rolls ({:.4} m/s, {spin:.4} rad/s; at most 0.01 m/s and 0.05 rad/s)",
+                o.speed
+            ));
+        }
+        if let Some(j) = (0..8).find(|&j| o.gamma[j].abs() > 0.01 || o.gamma_dot[j] != 0.0) {
+            return Some(format!(
+                "leg {} is not closed (gamma {:.4} rad)",
+                j + 1,
+                o.gamma[j]
+            ));
+        }
+        if o.position[0] > p.crater_rim_x {
+            return Some(format!(
+                "the sphere is past the crater's rim (x = {:.3} m > crater_rim_x = {:.3} m)",
+                o.position[0], p.crater_rim_x
+            ));
+        }
+        None
     }
 
     /// The simulation.
@@ -69,14 +146,14 @@ impl Rolling {
 
     /// Model time (s).
     pub fn time(&self) -> f64 {
-        self.sim.time()
+        self.epoch + self.sim.time()
     }
 
     /// Integrates exactly to `t` (s).
     pub fn advance(&mut self, t: f64) -> Result<(), StepFailure> {
-        self.sim.advance_to(t).map_err(|e| match e {
+        self.sim.advance_to(t - self.epoch).map_err(|e| match e {
             SphereError::Integration(_) => StepFailure::Discard {
-                time: self.sim.time(),
+                time: self.time(),
                 message: e.to_string(),
             },
             other => StepFailure::Error(other.to_string()),
@@ -125,6 +202,12 @@ impl Rolling {
             lifted: o.lifted,
             interference_leg: o.interference_leg.map_or(0, |j| j as i32),
             mode: crate::mode::Mode::Rolling.code(),
+            half: [o.position; 2],
+            tether_tension: 0.0,
+            tether_length: docked_length(),
+            tether_separation: 0.0,
+            docked: true,
+            anchor_drag: 0.0,
         }
     }
 
@@ -155,7 +238,7 @@ impl Rolling {
             ),
         ]
         .into_iter()
-        .filter_map(|(t, what)| t.map(|t| (what, t)))
+        .filter_map(|(t, what)| t.map(|t| (what, t + self.epoch)))
         .collect()
     }
 }

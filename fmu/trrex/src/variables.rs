@@ -41,6 +41,11 @@ pub mod vr {
     pub const PITCH0: u32 = 23;
     pub const YAW0: u32 = 24;
     pub const OPENING_ANGLE: u32 = 25;
+    pub const CRATER_RIM_X: u32 = 30;
+    pub const CRATER_DEPTH: u32 = 31;
+    pub const CRATER_WALL_ANGLE: u32 = 32;
+    pub const CRATER_FLOOR_WIDTH: u32 = 33;
+    pub const ANCHOR_MU: u32 = 34;
     pub const GAIT: u32 = 50;
     pub const POSE: u32 = 51;
     pub const PARAMETER_SET: u32 = 60;
@@ -49,6 +54,8 @@ pub mod vr {
     pub const ACTUATE: u32 = 108;
     pub const STEER: u32 = 109;
     pub const MODE_REQUEST: u32 = 120;
+    pub const WINCH_SPEED: u32 = 121;
+    pub const ANCHOR: u32 = 122;
     pub const X: u32 = 200;
     pub const Y: u32 = 201;
     pub const Z: u32 = 202;
@@ -84,6 +91,13 @@ pub mod vr {
     pub const RHS_EVALUATIONS: u32 = 281;
     pub const INTERFERENCE_LEG: u32 = 282;
     pub const MODE_REFUSALS: u32 = 300;
+    pub const TETHER_TENSION: u32 = 301;
+    pub const TETHER_LENGTH: u32 = 302;
+    pub const TETHER_SEPARATION: u32 = 303;
+    pub const ANCHOR_DRAG: u32 = 304;
+    /// `half[i].x/y/z` is `HALF + 3(i − 1) + 0/1/2`.
+    pub const HALF: u32 = 310;
+    pub const DOCKED: u32 = 320;
 }
 
 /// The table (built once from the defaults; immutable afterwards).
@@ -201,6 +215,11 @@ fn build(d: &Params) -> Vec<Variable> {
         r("pitch0", vr::PITCH0, d.pitch0, "rad", deg, None, None, "initial pitch (pose = 0)"),
         r("yaw0", vr::YAW0, d.yaw0, "rad", deg, None, None, "initial yaw (pose = 0)"),
         r("opening_angle", vr::OPENING_ANGLE, d.opening_angle, "rad", deg, Some(1e-3), Some(2.4), "leg opening angle reached at command 1"),
+        r("crater_rim_x", vr::CRATER_RIM_X, d.crater_rim_x, "m", None, None, None, "tethered mode: x where the level rim plateau (z = 0) ends and the crater wall begins (the rolling mode's plane is the plateau)"),
+        r("crater_depth", vr::CRATER_DEPTH, d.crater_depth, "m", None, pos, None, "tethered mode: depth of the crater floor below the rim plateau"),
+        r("crater_wall_angle", vr::CRATER_WALL_ANGLE, d.crater_wall_angle, "rad", deg, pos, Some(1.396), "tethered mode: slope of the crater's inner walls"),
+        r("crater_floor_width", vr::CRATER_FLOOR_WIDTH, d.crater_floor_width, "m", None, pos, None, "tethered mode: width of the flat crater floor"),
+        r("anchor_mu", vr::ANCHOR_MU, d.anchor_mu, "1", None, pos, None, "tethered mode: holding force of the anchored half (brakes on, legs dug in) over its normal load"),
         int_param("gait", vr::GAIT, d.gait, 2, "built-in gait while actuate is true: 0 none (legs from leg[j].cmd), 1 end-over-end, 2 on the chassis"),
         int_param("pose", vr::POSE, d.pose, 1, "initial orientation: 1 the case-study pose of the gait, 0 roll0/pitch0/yaw0"),
         Variable {
@@ -238,6 +257,17 @@ fn build(d: &Params) -> Vec<Variable> {
         max: Some(4.0),
         description: "request a mode switch (1 roving, 2 transforming, 3 rolling, 4 tethered; 0 no request), acted on when the value changes; refused with the reason logged under logEvents when the rover cannot make it now, the mode then stays",
         ..Variable::new("mode_request", vr::MODE_REQUEST, T::Integer, C::Input)
+    });
+    t.push(Variable {
+        start: Start::Real(0.0),
+        unit: Some("m/s"),
+        description: "tethered mode: winch command, + pays out, - hauls in (saturated at the reel-speed limit, 0.2 m/s)",
+        ..Variable::new("winch_speed", vr::WINCH_SPEED, T::Real, C::Input)
+    });
+    t.push(Variable {
+        start: Start::Boolean(false),
+        description: "tethered mode: half 1 anchored (brakes on, legs dug in) while true; the anchor point is where half 1 is when it is set",
+        ..Variable::new("anchor", vr::ANCHOR, T::Boolean, C::Input)
     });
     let m = Some("m");
     let ms = Some("m/s");
@@ -385,7 +415,50 @@ fn build(d: &Params) -> Vec<Variable> {
             "leg opening rate",
         ));
     }
+    for (name, vr, unit, description) in [
+        (
+            "tether_tension",
+            vr::TETHER_TENSION,
+            Some("N"),
+            "tension of the tether line (0 when slack or docked)",
+        ),
+        (
+            "tether_length",
+            vr::TETHER_LENGTH,
+            m,
+            "paid-out (unstretched) length of the tether line",
+        ),
+        (
+            "tether_separation",
+            vr::TETHER_SEPARATION,
+            m,
+            "distance between the halves' centres (the line's chord)",
+        ),
+        (
+            "anchor_drag",
+            vr::ANCHOR_DRAG,
+            m,
+            "how far the anchor point of half 1 has dragged since it was set",
+        ),
+    ] {
+        t.push(output(name, vr, T::Real, unit, description));
+    }
+    for (i, k, axis) in (0..6).map(|n| (n / 3, n % 3, ["x", "y", "z"][n % 3])) {
+        let name: &'static str = Box::leak(format!("half[{}].{axis}", i + 1).into_boxed_str());
+        t.push(output(
+            name,
+            vr::HALF + 3 * i as u32 + k as u32,
+            T::Real,
+            m,
+            "centre of the half, terrain frame (both the sphere's centre while closed)",
+        ));
+    }
     for (name, vr, description) in [
+        (
+            "docked",
+            vr::DOCKED,
+            "the halves are joined (always in modes 1-3; in mode 4 after re-docking)",
+        ),
         ("slipping", vr::SLIPPING, "the slip equations hold now"),
         (
             "interference",

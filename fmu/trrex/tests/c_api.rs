@@ -374,11 +374,14 @@ fn mode_requests_that_cannot_be_honoured_are_refused_logged_and_change_nothing()
     assert_eq!((none, quiet.len()), (0, 0));
     assert_eq!(refusals, 3, "1, 2 and 4 refused, each once: {logged:?}");
     assert_eq!(logged.len(), 3, "{logged:?}");
-    for (msg, code) in logged
+    // Roving and transforming do not exist yet; the split exists but not while rolling.
+    let why = ["not built yet", "not built yet", "the gait is running"];
+    for ((msg, code), why) in logged
         .iter()
         .zip(["1 (roving)", "2 (transforming)", "4 (tethered)"])
+        .zip(why)
     {
-        assert!(msg.contains(code) && msg.contains("not built yet"), "{msg}");
+        assert!(msg.contains(code) && msg.contains(why), "{msg}");
         assert!(msg.contains("stays in mode 3 (rolling)"), "{msg}");
     }
     assert!(logged[0].contains("at t = 0.400000 s"), "{}", logged[0]);
@@ -386,4 +389,135 @@ fn mode_requests_that_cannot_be_honoured_are_refused_logged_and_change_nothing()
         plain, asked,
         "refused requests leave the rolling run bit for bit"
     );
+}
+
+/// Anchored, the winch paying out at the push-off speed 0.1 m/s, splits at t = 0 (the default
+/// rover rests at the default crater's rim) and ramps the winch to 0.2 m/s at 0.1 m/s²; returns
+/// the instance at `t_end` (s) on 0.01 s steps.
+fn lowering(log: &Log, t_end: f64) -> fmi2Component {
+    let c = instantiate(log);
+    unsafe {
+        assert_eq!(
+            fmi2SetDebugLogging(c, FMI2_TRUE, 0, std::ptr::null()),
+            Fmi2Status::OK
+        )
+    };
+    init(c, 100.0);
+    assert_eq!(
+        unsafe { fmi2SetBoolean(c, &vr::ANCHOR, 1, &FMI2_TRUE) },
+        Fmi2Status::OK
+    );
+    assert_eq!(set_real(c, vr::WINCH_SPEED, 0.1), Fmi2Status::OK);
+    assert!(boolean(c, vr::DOCKED), "closed: the halves are joined");
+    assert_eq!(set_int(c, vr::MODE_REQUEST, 4), Fmi2Status::OK);
+    assert_eq!(int(c, vr::MODE), 4, "split: {:?}", log.entries());
+    assert!(!boolean(c, vr::DOCKED));
+    let mut t: f64 = 0.0;
+    while t < t_end - 1e-9 {
+        let u = (0.1 + 0.1 * (t + 0.01)).min(0.2);
+        assert_eq!(set_real(c, vr::WINCH_SPEED, u), Fmi2Status::OK);
+        assert_eq!(unsafe { fmi2DoStep(c, t, 0.01, 1) }, Fmi2Status::OK);
+        t += 0.01;
+    }
+    c
+}
+
+/// (half[2].x, half[2].z, tension, length) bit patterns over `n` steps of 0.01 s from `t0`.
+fn winch_on(c: fmi2Component, t0: f64, n: usize) -> Vec<[u64; 4]> {
+    let mut t = t0;
+    (0..n)
+        .map(|_| {
+            assert_eq!(unsafe { fmi2DoStep(c, t, 0.01, 1) }, Fmi2Status::OK);
+            t += 0.01;
+            [
+                real(c, vr::HALF + 3),
+                real(c, vr::HALF + 5),
+                real(c, vr::TETHER_TENSION),
+                real(c, vr::TETHER_LENGTH),
+            ]
+            .map(f64::to_bits)
+        })
+        .collect()
+}
+
+#[test]
+fn the_sphere_splits_at_the_rim_and_the_winch_lowers_half_two() {
+    let log = Log::default();
+    let c = lowering(&log, 10.0);
+    let (l, tension) = (real(c, vr::TETHER_LENGTH), real(c, vr::TETHER_TENSION));
+    // 0.3 m docked, 0.15 m over the 1 s ramp, then 9 s at 0.2 m/s.
+    assert!((l - 2.25).abs() < 0.01, "paid out {l} m");
+    // Half 2 hangs on the wall: the line holds it (60° wall, mu_k 0.12).
+    assert!(tension > 20.0 && tension < 200.0, "tension {tension} N");
+    assert!(real(c, vr::HALF + 5) < -1.0, "half 2 below the rim");
+    assert!(real(c, vr::ANCHOR_DRAG) < 0.005, "the anchor holds");
+    assert!(real(c, vr::TETHER_SEPARATION) <= l * (1.0 + 2.0 * 200.0 / 7e5));
+    // Closing while apart is refused with the reason; the mode stays.
+    assert_eq!(set_int(c, vr::MODE_REQUEST, 3), Fmi2Status::OK);
+    assert_eq!(int(c, vr::MODE), 4);
+    assert_eq!(int(c, vr::MODE_REFUSALS), 1);
+    assert_eq!(unsafe { fmi2DoStep(c, 10.0, 0.01, 1) }, Fmi2Status::OK);
+    let refusal = log
+        .entries()
+        .iter()
+        .find(|(_, cat, m)| cat == "logEvents" && m.starts_with("refused mode_request = 3"))
+        .map(|(_, _, m)| m.clone())
+        .expect("refusal logged");
+    assert!(refusal.contains("the halves are apart"), "{refusal}");
+    unsafe { fmi2FreeInstance(c) };
+}
+
+#[test]
+fn a_split_is_refused_while_the_sphere_rolls_or_past_the_rim() {
+    let log = Log::default();
+    let c = instantiate(&log);
+    init(c, 10.0);
+    assert_eq!(
+        unsafe { fmi2SetBoolean(c, &vr::ACTUATE, 1, &FMI2_TRUE) },
+        Fmi2Status::OK
+    );
+    assert_eq!(unsafe { fmi2DoStep(c, 0.0, 0.5, 1) }, Fmi2Status::OK);
+    assert_eq!(set_int(c, vr::MODE_REQUEST, 4), Fmi2Status::OK);
+    assert_eq!((int(c, vr::MODE), int(c, vr::MODE_REFUSALS)), (3, 1));
+    unsafe { fmi2FreeInstance(c) };
+    let c = instantiate(&log);
+    assert_eq!(set_real(c, vr::CRATER_RIM_X, -2.0), Fmi2Status::OK);
+    init(c, 10.0);
+    assert_eq!(set_int(c, vr::MODE_REQUEST, 4), Fmi2Status::OK);
+    assert_eq!((int(c, vr::MODE), int(c, vr::MODE_REFUSALS)), (3, 1));
+    assert_eq!(unsafe { fmi2DoStep(c, 0.0, 0.01, 1) }, Fmi2Status::OK);
+    unsafe { fmi2FreeInstance(c) };
+}
+
+#[test]
+fn fmu_state_taken_mid_winching_continues_bit_for_bit() {
+    let log = Log::default();
+    let c = lowering(&log, 6.0);
+    let mut state = null_mut();
+    assert_eq!(unsafe { fmi2GetFMUstate(c, &mut state) }, Fmi2Status::OK);
+    let mut size = 0usize;
+    assert_eq!(
+        unsafe { fmi2SerializedFMUstateSize(c, state, &mut size) },
+        Fmi2Status::OK
+    );
+    let mut bytes = vec![0 as fmi2Byte; size];
+    assert_eq!(
+        unsafe { fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr(), size) },
+        Fmi2Status::OK
+    );
+    let first = winch_on(c, 6.0, 300);
+    assert_eq!(unsafe { fmi2SetFMUstate(c, state) }, Fmi2Status::OK);
+    assert_eq!(first, winch_on(c, 6.0, 300), "fmi2SetFMUstate");
+    let mut restored = null_mut();
+    assert_eq!(
+        unsafe { fmi2DeSerializeFMUstate(c, bytes.as_ptr(), size, &mut restored) },
+        Fmi2Status::OK
+    );
+    assert_eq!(unsafe { fmi2SetFMUstate(c, restored) }, Fmi2Status::OK);
+    assert_eq!(first, winch_on(c, 6.0, 300), "deserialized state");
+    unsafe {
+        fmi2FreeFMUstate(c, &mut state);
+        fmi2FreeFMUstate(c, &mut restored);
+        fmi2FreeInstance(c);
+    }
 }
