@@ -50,6 +50,12 @@ pub fn cylinder_fmu() -> PathBuf {
     packaged_fmu("trrex_cylinder", "fmu/cylinder")
 }
 
+/// `target/fmu/trrex.fmu` (the rover: sphere and its other modes), fresh (see
+/// [`packaged_fmu`]).
+pub fn rover_fmu() -> PathBuf {
+    packaged_fmu("trrex", "fmu/trrex")
+}
+
 /// `target/fmu/<model_identifier>.fmu`, packaged by `cargo xtask fmu --only <model_identifier>`
 /// when it is missing or older than its sources ([`FMU_SOURCES`] and the FMU crate at
 /// `crate_dir`, tests excluded), so a plain `cargo test` never tests a stale binary. Packaging

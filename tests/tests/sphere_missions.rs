@@ -10,22 +10,7 @@
 //!   from the FMU's outputs, the shell clears every boulder.
 
 use std::path::PathBuf;
-use trrex_e2e::{cylinder_fmu, output, root, scratch, target, text, trrex, Table};
-
-/// `target/fmu/trrex.fmu`; `cargo xtask fmu` packages it with the cylinder FMU.
-fn rover_fmu() -> PathBuf {
-    let fmu = target().join("fmu").join("trrex.fmu");
-    if !fmu.exists() {
-        // packages every FMU when the cylinder's is missing too
-        cylinder_fmu();
-    }
-    assert!(
-        fmu.exists(),
-        "{} is missing: run `cargo xtask fmu`",
-        fmu.display()
-    );
-    fmu
-}
+use trrex_e2e::{output, root, rover_fmu, scratch, text, trrex, Table};
 
 /// Runs `script` (a file under scripts/, or a path) to `stop` s at 10 ms; returns the results
 /// table and the log.

@@ -10,20 +10,12 @@
 
 use std::collections::HashMap;
 
-use trrex_e2e::{cylinder_fmu, output, root, scratch, target, text, trrex};
+use trrex_e2e::{output, root, rover_fmu, scratch, text, trrex};
 
 /// The study file with its `grid = …` line replaced by `cases` and the FMU and script by absolute paths,
 /// written to a scratch directory; returns the sweep's rows (header → cell).
 fn sweep(name: &str, grid: &str) -> Vec<HashMap<String, String>> {
-    let fmu = target().join("fmu").join("trrex.fmu");
-    if !fmu.exists() {
-        cylinder_fmu();
-    }
-    assert!(
-        fmu.exists(),
-        "{} is missing: run cargo xtask fmu",
-        fmu.display()
-    );
+    let fmu = rover_fmu();
     let studies = root().join("scripts/studies");
     let src = std::fs::read_to_string(studies.join("sphere_slope_climb.toml")).unwrap();
     let mut lines: Vec<String> = Vec::new();

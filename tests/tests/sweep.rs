@@ -20,7 +20,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use trrex_e2e::{cylinder_fmu, output, root, scratch, text, trrex};
+use trrex_e2e::{cylinder_fmu, output, root, rover_fmu, scratch, text, trrex};
 
 fn studies() -> PathBuf {
     root().join("scripts/studies")
@@ -337,10 +337,6 @@ fn a_killed_sweep_resumes_to_the_same_file() {
 }
 
 /// `target/fmu/trrex.fmu`, fresh.
-fn rover_fmu() -> PathBuf {
-    trrex_e2e::packaged_fmu("trrex", "fmu/trrex")
-}
-
 /// The final x (m) of a single `trrex simulate` run of the rover, and whether it stalled.
 fn rover_run(dir: &Path, name: &str, parameter_set: &str, beta: &str) -> (f64, bool) {
     let csv = dir.join(format!("{name}.csv"));
