@@ -273,7 +273,17 @@ pub unsafe fn free_instance<M: FmuModel>(c: fmi2Component) {
     if let Some(object) = handles::remove(c, header::<M>(Kind::Instance)) {
         // SAFETY: `object` was boxed as a `Component<M>` by `register` and is now out of the
         // table, so no later call reaches it: ours to drop, once.
-        let component = unsafe { Box::from_raw(object as *mut Component<M>) };
+        let mut component = unsafe { Box::from_raw(object as *mut Component<M>) };
+        // Its FMU states go with it (a state freed meanwhile, or through another instance,
+        // is no longer in the table and is skipped).
+        for state in component.instance.take_states() {
+            if let Some(object) = handles::remove(state as *mut _, header::<M>(Kind::State)) {
+                // SAFETY: boxed as a `StateBox<M>` by `store_state` and now out of the table:
+                // ours to drop, once.
+                let state = unsafe { Box::from_raw(object as *mut StateBox<M>) };
+                let _ = catch_unwind(AssertUnwindSafe(|| drop(state)));
+            }
+        }
         let _ = catch_unwind(AssertUnwindSafe(|| drop(component)));
     }
 }
@@ -418,9 +428,25 @@ pub unsafe fn get_real<M: FmuModel>(
             vr,
             nvr,
             value,
-            M::get_real,
+            finite_real::<M>,
             |x| x,
         )
+    }
+}
+
+/// A Real value of the model, refused when it is not finite: an importer never gets a NaN or
+/// an infinity with `fmi2OK` (found by the fuzzer: a cylinder started at an absurd `omega0`
+/// lifted off and reported `slip_ratio` = inf).
+fn finite_real<M: FmuModel>(m: &M, v: &crate::variable::Variable) -> Result<f64, String> {
+    let x = M::get_real(m, v)?;
+    if x.is_finite() {
+        Ok(x)
+    } else {
+        Err(format!(
+            "`{}` is {x}, not a finite number: the model has left the range where it is valid \
+             (check its parameters and inputs)",
+            v.name
+        ))
     }
 }
 
@@ -655,7 +681,7 @@ pub unsafe fn set_string<M: FmuModel>(
 /// Puts `saved` into `*slot`: a new state if `*slot` is NULL, else reusing the caller's state
 /// (the standard lets an importer hand the same state back to be overwritten).
 fn store_state<M: FmuModel>(
-    inst: &Instance<M>,
+    inst: &mut Instance<M>,
     function: &str,
     slot: &mut fmi2FMUstate,
     saved: SavedState<M>,
@@ -666,7 +692,10 @@ fn store_state<M: FmuModel>(
             saved,
         }));
         match handles::insert(state as *mut Header) {
-            Some(handle) => *slot = handle,
+            Some(handle) => {
+                inst.own_state(handle as usize);
+                *slot = handle;
+            }
             None => {
                 // SAFETY: boxed just above and never handed out: ours to drop.
                 drop(unsafe { Box::from_raw(state) });
@@ -761,6 +790,7 @@ pub unsafe fn free_fmu_state<M: FmuModel>(
                 "*FMUstate is not a live state of this FMU",
             );
         };
+        inst.disown_state(*slot as usize);
         // SAFETY: boxed as a `StateBox<M>` by `store_state` and now out of the table, so no
         // later call reaches it: ours to drop, once.
         drop(unsafe { Box::from_raw(object as *mut StateBox<M>) });

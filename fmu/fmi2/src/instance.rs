@@ -175,6 +175,10 @@ pub struct Instance<M: FmuModel> {
     index: Vec<(u32, usize)>,
     /// Strings handed out by the last `fmi2GetString` (valid until the next call).
     strings: Vec<CString>,
+    /// Handles of the FMU states this instance made and has not freed: `fmi2FreeInstance`
+    /// frees them (it frees "all the allocated memory", FMI 2.0 §2.1.5; an importer cannot
+    /// free a state once its instance is gone).
+    states: Vec<usize>,
 }
 
 /// An `fmi2Instantiate` that was refused: why, and the messages saying so (to deliver).
@@ -248,6 +252,7 @@ impl<M: FmuModel> Instance<M> {
             clock: Clock::fresh(),
             index,
             strings: Vec::new(),
+            states: Vec::new(),
         })
     }
 
@@ -264,6 +269,21 @@ impl<M: FmuModel> Instance<M> {
     /// The logger.
     pub fn logger(&self) -> &Logger {
         &self.logger
+    }
+
+    /// Records an FMU state handle this instance made (freed with it).
+    pub fn own_state(&mut self, handle: usize) {
+        self.states.push(handle);
+    }
+
+    /// Forgets a state handle that was freed.
+    pub fn disown_state(&mut self, handle: usize) {
+        self.states.retain(|&h| h != handle);
+    }
+
+    /// The handles of the states still owned (for `fmi2FreeInstance` to free).
+    pub fn take_states(&mut self) -> Vec<usize> {
+        std::mem::take(&mut self.states)
     }
 
     /// Logs `message` with `status` and returns `status`.
@@ -538,9 +558,16 @@ impl<M: FmuModel> Instance<M> {
                 return s;
             }
         }
+        // The model may still refuse a value (found by the fuzzer: `direction` = 0 after
+        // `controller` = 2 in one call left the controller changed). With several values, a
+        // copy taken first is put back, so a refused call writes nothing.
+        let before = (vrs.len() > 1).then(|| self.model.clone());
         for (vr, value) in vrs.iter().zip(values) {
             let var = self.variable(function, *vr, ty).expect("checked above");
             if let Err(e) = write(&mut self.model, var, *value) {
+                if let Some(model) = before {
+                    self.model = model;
+                }
                 return self.fail(Fmi2Status::ERROR, function, &e);
             }
         }
@@ -558,11 +585,15 @@ impl<M: FmuModel> Instance<M> {
                 return s;
             }
         }
+        let before = (vrs.len() > 1).then(|| self.model.clone());
         for (vr, value) in vrs.iter().zip(values) {
             let var = self
                 .variable(F, *vr, VarType::String)
                 .expect("checked above");
             if let Err(e) = self.model.set_string(var, value) {
+                if let Some(model) = before {
+                    self.model = model;
+                }
                 return self.fail(Fmi2Status::ERROR, F, &e);
             }
         }
@@ -629,6 +660,14 @@ impl<M: FmuModel> Instance<M> {
         if !tc.is_finite() || (tc - now).abs() > time_eps(now) {
             return Err(format!(
                 "currentCommunicationPoint {tc} s is not the current time {now} s"
+            ));
+        }
+        // A point within the tolerance before the current time plus a tiny h could end the step
+        // before it (found by the fuzzer; the model then failed into the Error state).
+        if tc + h <= now {
+            return Err(format!(
+                "the step from {tc} s by {h} s ends at {} s, not after the current time {now} s",
+                tc + h
             ));
         }
         if let Some(stop) = self.clock.stop_time {

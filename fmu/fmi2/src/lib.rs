@@ -37,12 +37,16 @@
 //!   parameter after initialization, `h ≤ 0`, a communication point off the current time
 //!   (relative tolerance [`instance::TIME_TOLERANCE`]), or a step past the stop time return
 //!   `fmi2Error` with a message and change nothing.
+//! - `fmi2GetReal` never hands out a NaN or an infinity: such a value gives `fmi2Error` naming
+//!   the variable (the model was driven outside its valid range).
 //! - A model failure inside a step gives `fmi2Discard` (with `fmi2LastSuccessfulTime`) or
 //!   `fmi2Error` (the instance's Error state; `fmi2Reset` recovers). A panic gives `fmi2Error`.
 //! - Handles, not pointers: `fmi2Component` and `fmi2FMUstate` name slots of a handle table
 //!   ([`handles`]), so a freed, foreign or made-up handle gives `fmi2Error` without a read of
 //!   freed memory. The table is the only state shared between instances; no thread-locals:
-//!   instances are independent across threads.
+//!   instances are independent across threads. `fmi2FreeInstance` frees the FMU states the
+//!   instance made (their handles die with it), as the standard's "frees all the allocated
+//!   memory" asks: an importer cannot free a state once its instance is gone.
 //! - The importer's logger is called after a call is done with the instance, so it may call
 //!   back into the FMU. Logged: model events (`logEvents`) and every warning, discard and error
 //!   with its reason (`logStatus…`); no trace of the calls themselves ([`logger`]).

@@ -145,6 +145,9 @@ impl FmuModel for Lag {
     fn set_real(&mut self, var: &Variable, value: f64) -> Result<(), String> {
         match var.vr {
             TAU => self.tau = value,
+            // A refusal only the model can make (the value is in range): the layer must
+            // undo what a call setting several values wrote before it.
+            K if value == 0.0 => return Err("a gain of 0 is refused by the model".into()),
             K => self.k = value,
             U => self.u = value,
             DONE => self.terminate_after = value,
