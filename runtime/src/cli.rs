@@ -238,9 +238,7 @@ fn simulate(fmu_path: &Path, script: Option<&Path>, run: &RunArgs) -> Result<i32
         Some(path) => {
             let mut m = crate::script::Mission::from_file(path)?;
             m.set_variable_names(master.variable_names());
-            for (n, v) in m.parameters()? {
-                master.set_value(&n, &v)?;
-            }
+            m.apply_parameters(|n, v| master.set_value(n, v))?;
             Some(m)
         }
         None => None,

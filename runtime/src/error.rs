@@ -80,6 +80,59 @@ pub enum FmuError {
     /// Misuse detected by the importer before calling the FMU.
     #[error("{0}")]
     Usage(String),
+    /// A problem inside an FMU file, with the file named (see [`FmuError::in_fmu`]).
+    #[error("{fmu}: {source}")]
+    InFmu {
+        /// The `.fmu` file.
+        fmu: PathBuf,
+        /// What is wrong inside it.
+        source: Box<FmuError>,
+    },
+}
+
+impl FmuError {
+    /// The error with the `.fmu` file named, as one line a user can act on (found by the
+    /// importer fuzzer: a refused entry, a bad model description or a missing symbol did not
+    /// say which FMU). Paths inside the temporary extraction `root` are shown relative to it
+    /// (`binaries/linux64/x.so`): that folder is gone by the time the user reads them.
+    pub fn in_fmu(self, fmu: &std::path::Path, root: Option<&std::path::Path>) -> Self {
+        let rel = |p: PathBuf| match root.and_then(|r| p.strip_prefix(r).ok()) {
+            Some(r) => r.to_path_buf(),
+            None => p,
+        };
+        let inner = match self {
+            // These name the archive already.
+            FmuError::Io { ref path, .. } | FmuError::Zip { ref path, .. } if path == fmu => {
+                return self
+            }
+            e @ FmuError::InFmu { .. } => return e,
+            FmuError::Load { path, reason } => FmuError::Load {
+                path: rel(path),
+                reason,
+            },
+            FmuError::MissingSymbol { path, symbol } => FmuError::MissingSymbol {
+                path: rel(path),
+                symbol,
+            },
+            FmuError::Io { path, source } => FmuError::Io {
+                path: rel(path),
+                source,
+            },
+            other => other,
+        };
+        FmuError::InFmu {
+            fmu: fmu.to_path_buf(),
+            source: Box::new(inner),
+        }
+    }
+
+    /// The error inside [`FmuError::InFmu`] (itself otherwise).
+    pub fn into_inner(self) -> Self {
+        match self {
+            FmuError::InFmu { source, .. } => source.into_inner(),
+            other => other,
+        }
+    }
 }
 
 fn log_suffix(log: &str) -> String {

@@ -291,7 +291,10 @@ fn missing_symbol_is_named() {
     );
     let e = open_err(&p);
     assert!(e.contains("'fmi2GetDirectionalDerivative'"), "{e}");
-    assert!(matches!(Fmu::open(&p), Err(FmuError::MissingSymbol { .. })));
+    assert!(matches!(
+        Fmu::open(&p).map_err(FmuError::into_inner),
+        Err(FmuError::MissingSymbol { .. })
+    ));
 }
 
 #[test]

@@ -105,6 +105,12 @@ impl Fmi2Api {
                 reason: "no such file in the FMU (is there a binary for this platform?)".into(),
             });
         }
+        // A truncated library would be mapped anyway, and the process would die of SIGBUS
+        // on first touching the missing pages (found by the importer fuzzer).
+        check_segments(path).map_err(|reason| FmuError::Load {
+            path: path.to_path_buf(),
+            reason,
+        })?;
         // pythonfmu-style binaries need the Python runtime loaded globally first.
         crate::fmi::python_runtime::prepare_for(path).map_err(|reason| FmuError::Load {
             path: path.to_path_buf(),
@@ -133,6 +139,47 @@ impl Fmi2Api {
     pub fn types_platform(&self) -> String {
         // SAFETY: as for `version`.
         unsafe { c_str_or_empty((self.get_types_platform)()) }
+    }
+}
+
+/// Refuses an ELF file whose loadable segments reach past its end (a truncated library:
+/// `dlopen` maps the segments and the first access to a page beyond the end of the file kills
+/// the process with SIGBUS). Other files are left to the loader, which refuses them cleanly.
+fn check_segments(path: &Path) -> Result<(), String> {
+    use object::read::elf::{FileHeader, ProgramHeader};
+    fn check<H: FileHeader<Endian = object::Endianness>>(data: &[u8]) -> Result<(), String> {
+        let header = H::parse(data).map_err(|e| format!("not a valid ELF file: {e}"))?;
+        let endian = header
+            .endian()
+            .map_err(|e| format!("not a valid ELF file: {e}"))?;
+        let segments = header
+            .program_headers(endian, data)
+            .map_err(|e| format!("unreadable ELF program headers: {e}"))?;
+        for seg in segments {
+            if seg.p_type(endian) != object::elf::PT_LOAD {
+                continue;
+            }
+            let end = (seg.p_offset(endian).into()).checked_add(seg.p_filesz(endian).into());
+            if end.is_none_or(|e| e > data.len() as u64) {
+                return Err(format!(
+                    "the library is truncated: a loadable segment ends at byte {}, the file has {} \
+                     (a damaged or incomplete FMU archive?)",
+                    end.map_or("?".into(), |e| e.to_string()),
+                    data.len()
+                ));
+            }
+        }
+        Ok(())
+    }
+    let data = std::fs::read(path).map_err(|e| format!("cannot read it: {e}"))?;
+    match object::FileKind::parse(&*data) {
+        Ok(object::FileKind::Elf64) => {
+            check::<object::elf::FileHeader64<object::Endianness>>(&data)
+        }
+        Ok(object::FileKind::Elf32) => {
+            check::<object::elf::FileHeader32<object::Endianness>>(&data)
+        }
+        _ => Ok(()),
     }
 }
 

@@ -113,8 +113,9 @@ struct FmuInner {
 impl Fmu {
     /// Extracts `path`, reads its model description and loads its binary for this platform.
     pub fn open(path: &Path) -> Result<Self, FmuError> {
-        let files = ExtractedFmu::open(path)?;
-        Self::from_extracted(files)
+        let files = ExtractedFmu::open(path).map_err(|e| e.in_fmu(path, None))?;
+        let root = files.root().to_path_buf();
+        Self::from_extracted(files).map_err(|e| e.in_fmu(path, Some(&root)))
     }
 
     /// Reads the model description of an already extracted FMU and loads its binary.

@@ -177,6 +177,26 @@ impl Mission {
             .collect()
     }
 
+    /// Applies [`Mission::parameters`] through `set` (`Master::set_value`); a value the master
+    /// or the FMU refuses is reported at the script's `fn parameters()`, as
+    /// `file:line:col: parameters(): …` (found by the script fuzzer: the error named the
+    /// variable but neither the script nor the line to edit).
+    pub fn apply_parameters(
+        &mut self,
+        mut set: impl FnMut(&str, &str) -> Result<(), MasterError>,
+    ) -> Result<(), MasterError> {
+        for (name, value) in self.parameters()? {
+            set(&name, &value).map_err(|e| {
+                let here = diagnostics::fn_definition(&self.source, PARAMETERS);
+                MasterError::Supervisor(format!(
+                    "{}: parameters(): {e}",
+                    diagnostics::locate(&self.file, here)
+                ))
+            })?;
+        }
+        Ok(())
+    }
+
     /// The script's persistent `this` map (for inspection after a run).
     pub fn state(&self) -> &Dynamic {
         &self.state
