@@ -6,6 +6,7 @@
 //! - `bench` — benchmarks, reported as ratios against baselines measured in the same run.
 //! - `demo` — the main job: package the FMU, run the demo mission, write CSV and a plot.
 //! - `test` — every test: fmt, clippy, packaging, `cargo test`, conformance.
+//! - `fuzz` — the fuzz harnesses (FMU C API, importer, scripts), longer than in `test`.
 //! - `tracked` — the tracked vehicle's 14-DOF drivetrain: modes and a torque-step response.
 //! - `slurm` — `trrex sweep` on a one-node Slurm cluster started here (installs Slurm if missing).
 //! - `studies` — the spherical TRREx's parametric studies I and II through `trrex sweep`.
@@ -14,6 +15,7 @@ mod bench;
 mod conformance;
 mod demo;
 mod fmu;
+mod fuzz;
 mod python;
 mod slurm;
 mod studies;
@@ -44,6 +46,8 @@ enum Task {
     Demo(demo::Args),
     /// Run every test (what CI runs).
     Test(test::Args),
+    /// Fuzz the FMUs' C API, the importer and the script engine (longer than in `test`).
+    Fuzz(fuzz::Args),
     /// Tracked vehicle drivetrain: modal analysis and torque-step response (target/tracked/).
     Tracked(tracked::Args),
     /// Run the example studies on a one-node Slurm cluster started here; compare with local runs.
@@ -61,6 +65,7 @@ fn main() {
         Task::Bench(a) => bench::run(&a),
         Task::Demo(a) => demo::run(&a),
         Task::Test(a) => test::run(&a),
+        Task::Fuzz(a) => fuzz::run(&a),
         Task::Tracked(a) => tracked::run(&a),
         Task::Slurm(a) => slurm::run(&a),
         Task::Studies(a) => studies::run(&a),

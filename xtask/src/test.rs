@@ -1,5 +1,6 @@
 //! `cargo xtask test` — every test, in the order a failure is cheapest to see: formatting,
-//! lints, the Python environment, packaging the FMUs, the workspace tests, then conformance.
+//! lints, the Python environment, packaging the FMUs, the workspace tests, conformance, then
+//! the fuzz harnesses with fixed seeds (docs/RELIABILITY.md).
 
 use crate::workspace::{cargo, run as run_cmd};
 
@@ -41,6 +42,7 @@ fn run_all(args: &Args) -> anyhow::Result<()> {
     stage("conformance", || {
         crate::conformance::run(&Default::default())
     })?;
+    stage("fuzz", crate::fuzz::ci)?;
     if args.slurm {
         stage("slurm", || crate::slurm::run(&Default::default()))?;
     }
