@@ -13,6 +13,13 @@
 //! Outputs are computed by group on the first read after a step (θ, θ̇, x from the state; leg
 //! angles; ground forces; energy), so an importer recording θ alone pays for nothing else.
 //!
+//! A step the integrator cannot complete (fmi2Discard) leaves the model at the start of that
+//! step: the end of the last completed communication step is `fmi2LastSuccessfulTime`, and the
+//! outputs read in Step Failed are that point's (finite; the failed attempt's state, which may
+//! have overflowed, is dropped). A step that may integrate is taken from a copy of the
+//! simulation made just before it; one the integrator answers from its dense output (most 1 ms
+//! steps) cannot fail and costs no copy.
+//!
 //! The FMU state is the whole struct: a clone for `fmi2GetFMUstate`, postcard bytes for
 //! serialization (the simulation's own serde snapshot, bit-exact, including what the integrator
 //! holds ahead of the current communication point).
@@ -101,6 +108,16 @@ impl CylinderFmu {
             )),
         }
     }
+}
+
+/// Whether advancing `sim` to `target` (s, simulation clock) may run the integrator, which can
+/// fail there with a Discard: false only when the integrator already holds a step beyond
+/// `target` and answers it from its dense output (by interpolation; events and limits it located
+/// lie at its own time, so also beyond `target`). The margin of a few ulp keeps the rounding of
+/// `time + ahead` on the safe side (a copy too many, never one too few).
+fn needs_integration(sim: &Simulation, target: f64) -> bool {
+    let reach = sim.time() + sim.ahead();
+    reach - target <= 8.0 * f64::EPSILON * reach.abs().max(target.abs()).max(1.0)
 }
 
 /// The group of outputs the Real output `r` belongs to.
@@ -292,11 +309,29 @@ impl FmuModel for CylinderFmu {
         let Some(sim) = &mut self.sim else {
             return StepOutcome::Error("no simulation (not initialized)".into());
         };
-        match physics::advance(sim, t + h - self.start_time) {
+        let target = t + h - self.start_time;
+        // A step the integrator can fail is taken from a copy of the state at t, put back on a
+        // Discard ([`needs_integration`]; a step answered from the dense output costs no copy).
+        let before = needs_integration(sim, target).then(|| sim.clone());
+        match physics::advance(sim, target) {
             Ok(()) => StepOutcome::Complete,
-            Err(physics::StepFailure::Discard { time, message }) => StepOutcome::Discard {
-                last_successful_time: time + self.start_time,
-                message,
+            Err(physics::StepFailure::Discard { time, message }) => match before {
+                Some(before) => {
+                    *sim = before;
+                    StepOutcome::Discard {
+                        last_successful_time: t,
+                        message: format!(
+                            "{message} (the integrator stopped at t = {} s; the state stays at \
+                             t = {t} s, the end of the last completed step)",
+                            time + self.start_time
+                        ),
+                    }
+                }
+                // Not reached (an answer from the dense output does not integrate); should it
+                // be, the state of the failed attempt must not be served as a step's result.
+                None => StepOutcome::Error(format!(
+                    "{message} (in a step the integrator was to answer from its dense output)"
+                )),
             },
             Err(physics::StepFailure::Error(message)) => StepOutcome::Error(message),
         }
@@ -471,5 +506,84 @@ mod tests {
             assert_ne!(got, last, "every step changes the outputs");
             last = got;
         }
+    }
+
+    /// The cylinder of the conformance suite's Discard recipe: the stiff relaxed formulation
+    /// started at 10^6 rad/s leaves the integrator's range within a third of a millisecond.
+    fn provoking(start_time: f64) -> CylinderFmu {
+        let mut m = CylinderFmu::instantiate(None).unwrap();
+        m.set_integer(var(vr::FORMULATION, VarType::Integer), 1)
+            .unwrap();
+        m.set_real(var(vr::OMEGA0, VarType::Real), 1e6).unwrap();
+        m.enter_initialization(start_time).unwrap();
+        m.exit_initialization().unwrap();
+        m
+    }
+
+    #[test]
+    fn a_discarded_step_leaves_the_state_of_the_last_completed_step() {
+        for start in [0.0, 7.25] {
+            let mut m = provoking(start);
+            let state = FmuModel::serialize(&m).unwrap();
+            let outputs = snapshot(&m);
+            let h = 0.01;
+            match m.do_step(start, h) {
+                StepOutcome::Discard {
+                    last_successful_time,
+                    message,
+                } => {
+                    assert_eq!(last_successful_time, start, "{message}");
+                    assert!(message.contains("stays at"), "{message}");
+                }
+                other => panic!("the provoking step gave {other:?}"),
+            }
+            // Outputs are those of t = start (bit for bit), all finite, and so is the state.
+            let after = snapshot(&m);
+            assert_eq!(&after[..after.len() - 1], &outputs[..outputs.len() - 1]);
+            for v in variables::table()
+                .iter()
+                .filter(|v| v.vr >= vr::THETA && v.ty == VarType::Real)
+            {
+                let x = m.get_real(v).unwrap();
+                assert!(x.is_finite(), "`{}` = {x} after the Discard", v.name);
+            }
+            assert_eq!(m.simulation().unwrap().time(), 0.0);
+            assert_eq!(
+                FmuModel::serialize(&m).unwrap(),
+                state,
+                "the whole state (with the work counters) is the one before the step"
+            );
+        }
+    }
+
+    #[test]
+    fn steps_answered_from_the_dense_output_need_no_copy() {
+        // No-slip, actuating, 1 ms steps: most communication points lie inside the
+        // integrator's last step. The test of the copy rule: a step that needs no integration
+        // leaves the integrator's own time where it was.
+        let mut m = started();
+        let h = 1e-3;
+        let (mut copies, mut answered) = (0, 0);
+        for k in 0..3000 {
+            let sim = m.simulation().unwrap();
+            let reach = sim.time() + sim.ahead();
+            let needs = needs_integration(sim, (k + 1) as f64 * h);
+            assert_eq!(m.do_step(k as f64 * h, h), StepOutcome::Complete);
+            let sim = m.simulation().unwrap();
+            if needs {
+                copies += 1;
+            } else {
+                answered += 1;
+                assert_eq!(
+                    sim.time() + sim.ahead(),
+                    reach,
+                    "step {k} was to be answered without integrating"
+                );
+            }
+        }
+        assert!(
+            answered > 2 * copies,
+            "{copies} copies and {answered} steps answered from the dense output"
+        );
     }
 }
