@@ -1059,7 +1059,23 @@ impl<'a> Exec<'a> {
         let func = ty_name(ty, "fmi2Get");
         // A Real the model computed as NaN or ±∞ is refused (documented), with a reason.
         let refusable = ty == Ty::Real && ok == Fmi2Status::OK;
-        let log = self.peek_log(tg.slot);
+        let mut log = self.peek_log(tg.slot);
+        if ok == Fmi2Status::OK && s == Fmi2Status::ERROR && log.is_empty() {
+            // A refusal with logStatusError switched off says nothing: ask the FMU why.
+            if let Some((again, why)) = self.why_refused(&call, tg.slot, ty, &raw)? {
+                if again != s {
+                    return self.fail(
+                        &call,
+                        format!(
+                            "returned {} with logStatusError off, {} when asked again with it on",
+                            s.name(),
+                            again.name()
+                        ),
+                    );
+                }
+                log = why;
+            }
+        }
         let not_finite = refusable && s == Fmi2Status::ERROR && log.contains("not a finite number");
         // In initialization mode a value the model cannot compute yet (its parameters were
         // refused by fmi2ExitInitializationMode) may be refused, with a reason.
@@ -1096,6 +1112,62 @@ impl<'a> Exec<'a> {
             }
         }
         Ok(Some(vals))
+    }
+
+    /// For a read refused while the instance's `logStatusError` category is switched off: the
+    /// same read made again with the category on (switched off again after), giving its status
+    /// and the reason logged. `None` when there is nothing to ask (no live instance, no such
+    /// category, or it is on). The FMU must answer the same with logging on and off, and a
+    /// refusal must have a reason, so the oracle needs not take a silent refusal on trust.
+    fn why_refused(
+        &mut self,
+        call: &str,
+        slot: Option<usize>,
+        ty: Ty,
+        vrs: &[u32],
+    ) -> R<Option<(Fmi2Status, String)>> {
+        let Some(i) = slot else { return Ok(None) };
+        let Some(k) = self
+            .t
+            .md
+            .log_categories
+            .iter()
+            .position(|c| c.name == "logStatusError")
+        else {
+            return Ok(None);
+        };
+        if self.insts[i].enabled[k] || self.insts[i].env.is_none() {
+            return Ok(None);
+        }
+        let h = self.insts[i].handle;
+        let cat = c"logStatusError".as_ptr();
+        let switch = |on: i32| {
+            // SAFETY: a live handle and one NUL-terminated category name.
+            unsafe { (self.api().set_debug_logging)(h, on, 1, &cat) }
+        };
+        let on = switch(FMI2_TRUE);
+        let (again, _, _) = self.raw_get(ty, h, vrs, NullArg::None);
+        let off = switch(FMI2_FALSE);
+        let why = self.insts[i]
+            .env
+            .as_ref()
+            .map(|env| env.receiver().take())
+            .unwrap_or_default()
+            .iter()
+            .map(|m| m.text.clone())
+            .collect::<Vec<_>>()
+            .join("; ");
+        if on != Fmi2Status::OK || off != Fmi2Status::OK {
+            return self.fail(
+                call,
+                format!(
+                    "asking why: fmi2SetDebugLogging(on/off, [logStatusError]) returned {} / {}",
+                    on.name(),
+                    off.name()
+                ),
+            );
+        }
+        Ok(Some((again, why)))
     }
 
     /// The value `val` stands for, for variable `v` (or a raw one when the vr is unknown).
