@@ -7,16 +7,22 @@
 //!
 //! The rules ([`check`]): the run ends with a result or with an error; an error from the script
 //! names the script and a line and column (`mission.rhai:L:C:`), or the script itself for a
-//! whole-file problem (no `on_step`); no callback runs past its wall-time limit by more than a
-//! slack; nothing panics (a crash or stack overflow kills the process: the parent sees it).
+//! whole-file problem (no `on_step`); the script's own time (compiling, `fn parameters()` and
+//! every callback) stays within its limits plus a slack; nothing panics (a crash or stack
+//! overflow kills the process: the parent sees it). The FMU's work is the FMU's, not the
+//! script's: a mission that sets parameters the cylinder integrates slowly (seed 1 case 1952:
+//! every step attempt ends after the integrator's 10^6 steps, and the master halves the step
+//! eight times) is not held to the script's limits; its run is cut at the first communication
+//! point after [`RUN_BUDGET`], as `trrex run --timeout` would.
 
 use std::path::Path;
 use std::time::{Duration, Instant};
 
 use proptest::prelude::*;
 use proptest::sample::select;
+use trrex::error::MasterError;
 use trrex::fmi::instance::Fmu;
-use trrex::master::{Experiment, Master, MasterOptions};
+use trrex::master::{Control, Experiment, Master, MasterOptions, SimAccess, Supervisor};
 use trrex::script::{Limits, Mission};
 
 /// The name every case's script is given.
@@ -27,6 +33,9 @@ pub const CALLBACK_LIMIT: Duration = Duration::from_millis(150);
 
 /// Communication points per run.
 const STEPS: u32 = 4;
+
+/// Wall time after which a run stops at its next communication point (the FMU's work).
+pub const RUN_BUDGET: Duration = Duration::from_secs(1);
 
 /// Expressions scripts are built from (`V` is a variable name, `X` a number).
 const EXPRS: &[&str] = &[
@@ -315,16 +324,16 @@ pub fn check(src: &str, fmu: &Fmu, tally: &mut Tally) -> Result<(), String> {
         max_wall_time: CALLBACK_LIMIT,
         ..Limits::default()
     };
-    let started = Instant::now();
-    let outcome =
-        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run_one(src, fmu, limits)));
-    let elapsed = started.elapsed();
-    // init, parameters, finish and every step: each bounded by the limit (plus slack for the
-    // FMU and the clock being read every 1024 operations).
+    let mut script_time = Duration::ZERO;
+    let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+        run_one(src, fmu, limits, &mut script_time)
+    }));
+    // Compiling, parameters, init, finish and every step: each bounded by the limit (plus
+    // slack for the clock being read every 1024 operations and the FMU calls the script makes).
     let bound = CALLBACK_LIMIT * (STEPS + 4) + Duration::from_secs(2);
-    if elapsed > bound {
+    if script_time > bound {
         return Err(format!(
-            "the run took {elapsed:?}, beyond the limits ({bound:?})"
+            "the script ran for {script_time:?}, beyond its limits ({bound:?})"
         ));
     }
     match outcome {
@@ -365,8 +374,47 @@ enum Run {
     Completed,
 }
 
-fn run_one(src: &str, fmu: &Fmu, limits: Limits) -> Run {
-    let mut mission = match Mission::from_source(FILE, src, limits) {
+/// The mission with its time counted, and the run cut at the first communication point after
+/// [`RUN_BUDGET`].
+struct Timed<'a> {
+    mission: &'a mut Mission,
+    script_time: &'a mut Duration,
+    started: Instant,
+}
+
+impl Timed<'_> {
+    fn timed<T>(&mut self, f: impl FnOnce(&mut Mission) -> T) -> T {
+        let t = Instant::now();
+        let r = f(self.mission);
+        *self.script_time += t.elapsed();
+        r
+    }
+}
+
+impl Supervisor for Timed<'_> {
+    fn start(&mut self, sim: &mut dyn SimAccess) -> Result<Control, MasterError> {
+        self.timed(|m| m.start(sim))
+    }
+
+    fn step(&mut self, sim: &mut dyn SimAccess) -> Result<Control, MasterError> {
+        if self.started.elapsed() > RUN_BUDGET {
+            return Ok(Control::Stop {
+                reason: "the fuzzer's run budget".into(),
+            });
+        }
+        self.timed(|m| m.step(sim))
+    }
+
+    fn finish(&mut self, sim: &mut dyn SimAccess) -> Result<(), MasterError> {
+        self.timed(|m| m.finish(sim))
+    }
+}
+
+fn run_one(src: &str, fmu: &Fmu, limits: Limits, script_time: &mut Duration) -> Run {
+    let started = Instant::now();
+    let compiled = Mission::from_source(FILE, src, limits);
+    *script_time += started.elapsed();
+    let mut mission = match compiled {
         Ok(m) => m,
         Err(e) => return Run::Compile(e.to_string()),
     };
@@ -386,11 +434,19 @@ fn run_one(src: &str, fmu: &Fmu, limits: Limits) -> Run {
     };
     mission.set_variable_names(master.variable_names());
     // As `trrex run` does: a value the FMU refuses is an error at `fn parameters()`.
-    if let Err(e) = mission.apply_parameters(|n, v| master.set_value(n, v)) {
+    let t = Instant::now();
+    let applied = mission.apply_parameters(|n, v| master.set_value(n, v));
+    *script_time += t.elapsed();
+    if let Err(e) = applied {
         return Run::Failed(e.to_string());
     }
     let mut rec = trrex::results::Recording::default();
-    match master.run(Some(&mut mission), &mut rec, &mut |_| {}) {
+    let mut timed = Timed {
+        mission: &mut mission,
+        script_time,
+        started,
+    };
+    match master.run(Some(&mut timed), &mut rec, &mut |_| {}) {
         Ok(_) => Run::Completed,
         Err(e) => Run::Failed(e.to_string()),
     }

@@ -118,6 +118,15 @@ impl TrrexFmu {
     }
 }
 
+/// A contact force of the model, 0 where there is no contact (the model's NaN).
+fn no_contact_zero(x: f64) -> f64 {
+    if x.is_finite() {
+        x
+    } else {
+        0.0
+    }
+}
+
 impl FmuModel for TrrexFmu {
     const INFO: ModelInfo = ModelInfo {
         model_name: "trrex",
@@ -194,11 +203,15 @@ impl FmuModel for TrrexFmu {
             vr::PITCH => o.euler[1],
             vr::YAW => o.euler[2],
             r if (vr::WX..vr::WX + 3).contains(&r) => o.omega[(r - vr::WX) as usize],
-            vr::F_N => o.f_n,
-            vr::F_FR => o.f_fr,
+            // Without ground contact there is no contact force; the model's NaN (no contact
+            // solution) and ∞ (|F_fr|/(mu_s F_N) at F_N = 0) are not values an FMU may hand
+            // out with fmi2OK: 0 then (`lifted` tells the contact state).
+            vr::F_N => no_contact_zero(o.f_n),
+            vr::F_FR => no_contact_zero(o.f_fr),
             vr::DISTANCE => o.distance,
             vr::HEADING => o.heading,
-            vr::SLIP_RATIO => o.slip_ratio,
+            vr::SLIP_RATIO if o.f_n > 0.0 => o.slip_ratio,
+            vr::SLIP_RATIO => 0.0,
             vr::CONTACT_SPEED => o.contact_speed,
             vr::ENERGY => o.energy,
             vr::SPEED => o.speed,
@@ -384,5 +397,68 @@ impl FmuModel for TrrexFmu {
             postcard::from_bytes(bytes).map_err(|e| format!("deserializing the FMU state: {e}"))?;
         model.resources = resources.map(Path::to_path_buf);
         Ok(model)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use trrex_fmi2::VarType;
+
+    fn var(name: &str) -> &'static Variable {
+        variables::table()
+            .iter()
+            .find(|v| v.name == name)
+            .unwrap_or_else(|| panic!("no variable {name}"))
+    }
+
+    #[test]
+    fn contact_outputs_are_finite_without_contact() {
+        // Case study I of the dissertation (scripts/sphere_end_over_end.rhai's parameters): at
+        // about t = 6.7 s the sphere leaves the ground (F_N not positive, the model's slip ratio
+        // ∞); every Real output must be finite along the first 8 s of rolling, and the contact
+        // forces the model leaves undefined (NaN) and the slip ratio are 0 whenever the normal
+        // force is not positive.
+        let mut m = TrrexFmu::instantiate(None).unwrap();
+        m.set_integer(var("gait"), 1).unwrap();
+        for (n, x) in [
+            ("g", 3.711),
+            ("Crr", 0.05),
+            ("mu_s", 0.15),
+            ("mu_k", 0.12),
+            ("beta", 0.0),
+        ] {
+            m.set_real(var(n), x).unwrap();
+        }
+        m.enter_initialization(0.0).unwrap();
+        m.exit_initialization().unwrap();
+        m.set_boolean(var("actuate"), true).unwrap();
+        let reals: Vec<&Variable> = variables::table()
+            .iter()
+            .filter(|v| v.ty == VarType::Real)
+            .collect();
+        let mut contactless = 0;
+        for k in 0..=800 {
+            if k > 0 {
+                assert_eq!(
+                    m.do_step((k - 1) as f64 * 0.01, 0.01),
+                    StepOutcome::Complete
+                );
+            }
+            for v in &reals {
+                let x = m.get_real(v).unwrap();
+                assert!(x.is_finite(), "`{}` = {x} at step {k}", v.name);
+            }
+            let raw = m.outputs(var("F_N")).unwrap();
+            if !(raw.f_n > 0.0) {
+                contactless += 1;
+                assert_eq!(m.get_real(var("slip_ratio")).unwrap(), 0.0, "step {k}");
+                for (n, x) in [("F_N", raw.f_n), ("F_fr", raw.f_fr)] {
+                    let want = if x.is_finite() { x } else { 0.0 };
+                    assert_eq!(m.get_real(var(n)).unwrap(), want, "{n} at step {k}");
+                }
+            }
+        }
+        assert!(contactless > 0, "the case has points without contact load");
     }
 }

@@ -371,7 +371,7 @@ fn build(d: &Params) -> Vec<Variable> {
             "slip_ratio",
             vr::SLIP_RATIO,
             Some("1"),
-            "|F_fr| / (mu_s F_N); 1 or more means slip",
+            "|F_fr| / (mu_s F_N); 1 or more means slip; 0 without contact load",
         ),
         (
             "contact_speed",
