@@ -72,9 +72,12 @@ new='''    let sup = match feeder.as_mut() {
         None => mission.as_mut().map(|m| m as &mut dyn Supervisor),
     };
     let mut deadline = None;
+    let mut fired = None;
     let sup = match timeout {
         Some(limit) => {
-            Some(deadline.insert(Deadline::new(sup, started, limit)) as &mut dyn Supervisor)
+            let d = deadline.insert(Deadline::new(sup, started, limit));
+            fired = Some(d.fired());
+            Some(d as &mut dyn Supervisor)
         }
         None => sup,
     };
@@ -99,8 +102,7 @@ new='''    let sup = match feeder.as_mut() {
     };
     let result = master.run(sup, sink, &mut |t| progress.update(t));
     progress.finish();
-    let timed_out = deadline.as_ref().and_then(Deadline::fired);
-    drop(deadline);'''
+    let timed_out = fired.and_then(|f| f.get());'''
 assert old in s; s=s.replace(old,new)
 old='''    let summary = result.map_err(|e| with_results_note(e, &out))?;
     report(&summary, &out, plotted?.as_deref());'''

@@ -27,9 +27,11 @@
 //! The parent itself always exits with a code, never by a signal. Ctrl-C reaches the child
 //! (same process group), which stops at its next communication point; the parent waits for it.
 
+use std::cell::Cell;
 use std::ffi::OsString;
 use std::path::Path;
 use std::process::Command;
+use std::rc::Rc;
 use std::time::{Duration, Instant};
 
 use crate::error::MasterError;
@@ -48,7 +50,7 @@ pub struct Deadline<'a> {
     inner: Option<&'a mut dyn Supervisor>,
     started: Instant,
     limit: Duration,
-    fired: Option<f64>,
+    fired: Rc<Cell<Option<f64>>>,
 }
 
 impl<'a> Deadline<'a> {
@@ -58,18 +60,18 @@ impl<'a> Deadline<'a> {
             inner,
             started,
             limit,
-            fired: None,
+            fired: Rc::default(),
         }
     }
 
-    /// The communication time at which the limit stopped the run, if it did.
-    pub fn fired(&self) -> Option<f64> {
-        self.fired
+    /// Where to read, after the run, the communication time at which the limit stopped it.
+    pub fn fired(&self) -> Rc<Cell<Option<f64>>> {
+        self.fired.clone()
     }
 
     fn check(&mut self, sim: &dyn SimAccess) -> Option<Control> {
         (self.started.elapsed() > self.limit).then(|| {
-            self.fired = Some(sim.time());
+            self.fired.set(Some(sim.time()));
             Control::Stop {
                 reason: "timeout".into(),
             }
