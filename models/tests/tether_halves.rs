@@ -248,3 +248,37 @@ fn a_snapshot_taken_mid_winching_continues_bit_for_bit() {
         assert_eq!(first, None, "the {what} snapshot departs at step {first:?}");
     }
 }
+
+#[test]
+fn the_split_keeps_the_momentum_and_the_centre_and_adds_only_the_push_off_energy() {
+    // A sphere drifting at (0.03, −0.02, 0) m/s splits on the level plateau: the halves'
+    // momentum is the sphere's, their centre of mass stays above the sphere's centre (x, y),
+    // they are L_min apart, and the kinetic energy grows by the legs' push
+    // ½·m₁m₂/(m₁+m₂)·push² exactly.
+    let mut c = config();
+    c.halves.mass2 = 20.0; // unequal halves: the recoil split matters
+    let (m1, m2) = (c.halves.mass1, c.halves.mass2);
+    let v = Vector3::new(0.03, -0.02, 0.0);
+    let centre = [c.crater.rim_x - 1.0, 0.4, c.halves.radius];
+    let h = Halves::split(c, 3.0, centre, v.into()).unwrap();
+    assert_eq!(h.time(), 3.0);
+    let o = h.outputs();
+    let (v1, v2) = (Vector3::from(o.v1), Vector3::from(o.v2));
+    let momentum = v1 * m1 + v2 * m2;
+    assert!(
+        (momentum - v * (m1 + m2)).norm() < 1e-14,
+        "momentum {momentum}"
+    );
+    let com_x = (m1 * o.p1[0] + m2 * o.p2[0]) / (m1 + m2);
+    assert!((com_x - centre[0]).abs() < 1e-12, "x {com_x}");
+    assert!((o.separation - c.tether.length_min).abs() < 1e-9);
+    assert_eq!((o.p1[1], o.p2[1]), (0.4, 0.4));
+    let kinetic = 0.5 * m1 * v1.norm_squared() + 0.5 * m2 * v2.norm_squared();
+    let push = c.split.push_speed;
+    let expect = 0.5 * (m1 + m2) * v.norm_squared() + 0.5 * m1 * m2 / (m1 + m2) * push * push;
+    assert!(
+        (kinetic - expect).abs() < 1e-12 * expect,
+        "{kinetic} vs {expect} J"
+    );
+    assert!(((v2 - v1).x - push).abs() < 1e-15);
+}

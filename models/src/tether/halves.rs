@@ -35,9 +35,10 @@
 //!   keeps the momentum, `v = (m₁v₁ + m₂v₂)/(m₁ + m₂)` (the relative kinetic energy is lost in
 //!   the latch, [`HalvesOutputs::docking_loss`]); docked, the pair moves as one translating body
 //!   `p₂ − p₁ = const`, the line carries nothing and the drum is locked.
-//! * **Split** ([`Halves::split`]): from the closed sphere at rest, half 1 at `c − ½L_min·x̂` and
-//!   half 2 at `c + ½L_min·x̂` (toward the crater), each set down touching the ground, the line at
-//!   its minimum free length. Half 2's legs push it off toward the crater at the relative speed
+//! * **Split** ([`Halves::split`]): from the closed sphere at rest, half 1 at
+//!   `c − m₂/(m₁+m₂)·L_min·x̂` and half 2 at `c + m₁/(m₁+m₂)·L_min·x̂` (toward the crater), so the
+//!   centre of mass stays above the sphere's centre `c` (±½L_min for equal halves), each set
+//!   down touching the ground, the line at its minimum free length. Half 2's legs push it off toward the crater at the relative speed
 //!   `push_speed` (it would not start down the gentle top of the rim's fillet by itself): half 2
 //!   gets `+m₁/(m₁+m₂)·push·x̂` and half 1 recoils with `−m₂/(m₁+m₂)·push·x̂` on top of the
 //!   sphere's velocity, so the momentum is kept; the legs add the kinetic energy
@@ -553,7 +554,9 @@ impl Halves {
     ) -> Result<Self, HalvesError> {
         config.validate()?;
         let terrain = config.crater.terrain(config.material())?;
-        let half = 0.5 * config.tether.length_min;
+        // The halves part along x about their centre of mass, which stays at the sphere's.
+        let (m1, m2) = (config.halves.mass1, config.halves.mass2);
+        let gap = config.tether.length_min;
         // Each half set down touching the ground: its centre `radius` from the closest point.
         let r = config.halves.radius;
         let on_ground = |x: f64| {
@@ -564,12 +567,11 @@ impl Halves {
             }
             p
         };
-        let p1 = on_ground(centre[0] - half);
-        let p2 = on_ground(centre[0] + half);
+        let p1 = on_ground(centre[0] - gap * m2 / (m1 + m2));
+        let p2 = on_ground(centre[0] + gap * m1 / (m1 + m2));
         // The line just taut at the docked separation (no tension, no jump).
         let l0 = (p2 - p1).norm().max(config.tether.length_min);
         // Half 2's legs push it off toward the crater; half 1 recoils (momentum kept).
-        let (m1, m2) = (config.halves.mass1, config.halves.mass2);
         let push = config.split.push_speed;
         let v = Vector3::from(velocity);
         let v1 = v - Vector3::x() * (push * m2 / (m1 + m2));
