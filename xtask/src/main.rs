@@ -21,6 +21,7 @@ mod slurm;
 mod studies;
 mod test;
 mod tracked;
+mod trade;
 mod workspace;
 
 use clap::{Parser, Subcommand};
@@ -48,6 +49,8 @@ enum Task {
     Test(test::Args),
     /// Fuzz the FMUs' C API, the importer and the script engine (longer than in `test`).
     Fuzz(fuzz::Args),
+    /// Lunar rover trade on our own simulations (in process), written to target/trade/simulated/.
+    Trade(trade::Args),
     /// Tracked vehicle drivetrain: modal analysis and torque-step response (target/tracked/).
     Tracked(tracked::Args),
     /// Run the example studies on a one-node Slurm cluster started here; compare with local runs.
@@ -66,6 +69,7 @@ fn main() {
         Task::Demo(a) => demo::run(&a),
         Task::Test(a) => test::run(&a),
         Task::Fuzz(a) => fuzz::run(&a),
+        Task::Trade(a) => trade::run(&a),
         Task::Tracked(a) => tracked::run(&a),
         Task::Slurm(a) => slurm::run(&a),
         Task::Studies(a) => studies::run(&a),

@@ -17,7 +17,11 @@
 //!   `W_i` of the weight. The thesis writes the speed term as `G_τ (1 − ω/ω*)` and `G_τ = p%·μ_s`
 //!   without units; the torque scale is our reading. Below the floor `ω_f`
 //!   ([`ControlTable::speed_floor`]) the error is taken relative to the floor, so a zero target
-//!   brakes. A zero target has no gravity term.
+//!   brakes. A zero target has no gravity term. `θ_up` is the slope the wheels climb: the
+//!   core's nose-up pitch for the passive rovers, whose core follows the ground, and the road
+//!   pitch `atan b` of the pose law's plane (below) for the active ones while they level —
+//!   a levelled core's pitch is near zero on any slope and would leave the climb to the soft
+//!   speed term (4WA and HBD stalled on the DRM1 climb at 0.5 m/s before this).
 //! - **Steering** (eq. 6.4), RB and HBD: `τ = −K_P (θ − θ*) − K_D θ̇` with θ* the double-Ackermann
 //!   angle of the drive command.
 //! - **Pose** (eq. 6.8-6.14), 4WA and HBD: `τ = −K_P (θ − θ*) − K_D θ̇` on every leg pitch joint.
@@ -301,6 +305,7 @@ impl Controller for LunarController {
             (0.0, 0.0)
         };
         let (b, c) = self.road;
+        let up = if posing { b.atan() } else { up };
         let gain = self.settings.attitude_gain;
         let floor = self.settings.speed_floor;
         let mut power = 0.0;

@@ -11,6 +11,8 @@
 //! - [`drive`] — speed and curvature commands turned into wheel speed targets and steering
 //!   angles (double Ackermann for RB and HBD, skid steering with the χ factor for 2BG and 4WA).
 //! - [`drm`] — the design reference missions' terrains.
+//! - [`merit`] — the missions driven, failure criteria, and the figures of merit of ch. 5
+//!   (critical-speed and minimum-radius searches).
 //!
 //! The shipped descriptions are in `models/params/lunar/` ([`builtin`]).
 //!
@@ -42,6 +44,7 @@ pub mod control;
 pub mod description;
 pub mod drive;
 pub mod drm;
+pub mod merit;
 pub mod rover;
 
 pub use description::{Description, DescriptionError};

@@ -229,3 +229,98 @@ pub fn ranking_svg(path: &Path, r: &TradeResult) -> Result<(), String> {
         .map_err(|e| err(e.to_string()))?;
     root.present().map_err(|e| err(e.to_string()))
 }
+
+/// A line plot of several named series `(x, y)` against time (s), one colour each: the
+/// per-DRM traces of a simulated trade (acceleration, pitch or roll, power).
+pub fn trace_svg(
+    path: &Path,
+    title: &str,
+    y_label: &str,
+    series: &[(String, Vec<(f64, f64)>)],
+) -> Result<(), String> {
+    let err = |e: String| format!("{}: {e}", path.display());
+    let points = series.iter().flat_map(|(_, p)| p.iter());
+    let (mut x0, mut x1, mut y0, mut y1) = (
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+        f64::INFINITY,
+        f64::NEG_INFINITY,
+    );
+    for &(x, y) in points.filter(|(x, y)| x.is_finite() && y.is_finite()) {
+        x0 = x0.min(x);
+        x1 = x1.max(x);
+        y0 = y0.min(y);
+        y1 = y1.max(y);
+    }
+    if !(x0 < x1) {
+        (x0, x1) = (0.0, 1.0);
+    }
+    if !(y0 < y1) {
+        (y0, y1) = (y0.min(0.0) - 1.0, y1.max(0.0) + 1.0);
+    }
+    let pad = 0.05 * (y1 - y0);
+    let root = SVGBackend::new(path, (800, 420)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| err(e.to_string()))?;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, ("sans-serif", 20))
+        .margin(15)
+        .x_label_area_size(35)
+        .y_label_area_size(55)
+        .build_cartesian_2d(x0..x1, (y0 - pad)..(y1 + pad))
+        .map_err(|e| err(e.to_string()))?;
+    chart
+        .configure_mesh()
+        .x_desc("time since the drive command [s]")
+        .y_desc(y_label)
+        .draw()
+        .map_err(|e| err(e.to_string()))?;
+    for (k, (name, pts)) in series.iter().enumerate() {
+        let colour = Palette99::pick(k).to_rgba();
+        chart
+            .draw_series(LineSeries::new(
+                pts.iter()
+                    .copied()
+                    .filter(|(x, y)| x.is_finite() && y.is_finite()),
+                colour.stroke_width(1),
+            ))
+            .map_err(|e| err(e.to_string()))?
+            .label(name.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], colour));
+    }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.8))
+        .border_style(BLACK)
+        .draw()
+        .map_err(|e| err(e.to_string()))?;
+    root.present().map_err(|e| err(e.to_string()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Each series is drawn as one polyline with its name in the legend; points that are not
+    /// finite are left out rather than breaking the plot.
+    #[test]
+    fn trace_svg_draws_each_series_with_its_name() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("power.svg");
+        let series = vec![
+            (
+                "RB".to_string(),
+                vec![(0.0, 1.0), (1.0, 2.0), (2.0, f64::NAN)],
+            ),
+            ("HBD".to_string(), vec![(0.0, 3.0), (2.0, 4.0)]),
+        ];
+        trace_svg(&path, "DRM1: power", "power [W]", &series).unwrap();
+        let svg = std::fs::read_to_string(&path).unwrap();
+        for text in ["DRM1: power", "power [W]", ">RB<", ">HBD<"] {
+            assert!(svg.contains(text), "{text} missing");
+        }
+        assert_eq!(svg.matches("<polyline").count(), 2, "{svg}");
+        // Nothing finite at all: an empty frame, not an error.
+        let empty = vec![("RB".to_string(), vec![(f64::NAN, f64::NAN)])];
+        trace_svg(&path, "empty", "y", &empty).unwrap();
+    }
+}

@@ -1,0 +1,510 @@
+//! `cargo xtask trade` — the lunar rover trade of the thesis (ch. 7-8) on figures of merit from
+//! **our own simulations**, run in process on the physics crate (`trrex_models::lunar::merit`),
+//! not through `lunar_rover.fmu` (that FMU is not built yet; `trrex trade` itself never links
+//! the physics, so its simulation path waits for the FMU). The decision analysis is the
+//! runtime's (`trrex::trade`), the same code `trrex trade --thesis-data` runs.
+//!
+//! Every architecture runs in its own thread (the machine has two cores): DRM1 and DRM2
+//! critical-speed searches (their first run, at the nominal speed, gives the other figures),
+//! the DRM3 minimum-steering-radius search, the slip-stability search on a 6 m circle, and one
+//! 6 m circle for the radial error and steering gain. Output in `target/trade/simulated/`: the
+//! trade's CSV tables, `report.md` with our numbers beside the thesis's and the reasons for the
+//! differences, `runs.csv` (every run and how it ended), per-DRM traces (`traces_DRMn.csv` and
+//! SVG plots of acceleration, pitch or roll, and power) and `ranking.svg`.
+
+use anyhow::{anyhow, Context};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+use trrex::trade::report::trace_svg;
+use trrex::trade::spec::TradeSpec;
+use trrex::trade::{analyse, write_all, TradeResult};
+use trrex_models::lunar::merit::{self, Mission, Run};
+use trrex_models::lunar::{builtin, ARCHITECTURES};
+
+/// Options of `cargo xtask trade`.
+#[derive(clap::Args)]
+pub struct Args {
+    /// The trade description (criteria, polarity, pairwise matrices, weights).
+    #[arg(long, default_value = "scripts/lunar/trade.toml")]
+    pub spec: PathBuf,
+    /// Parent folder of the results (written to <OUT_DIR>/simulated/).
+    #[arg(long, default_value = "target/trade")]
+    pub out_dir: PathBuf,
+    /// Coarse searches (speed steps of 0.3 m/s, four radii): a quick look, not the trade.
+    #[arg(long)]
+    pub quick: bool,
+}
+
+/// The searches' settings (all ours where the thesis is silent; see `report.md`).
+#[derive(Clone, Debug)]
+struct Settings {
+    /// DRM1 search: first (nominal) speed, step, last (m/s).
+    drm1: (f64, f64, f64),
+    /// DRM2 search (the thesis runs DRM2 at 0.1 m/s).
+    drm2: (f64, f64, f64),
+    /// DRM3 slip-stability search on the position-error circle.
+    slip: (f64, f64, f64),
+    /// DRM3 speed (m/s, thesis 1 m/s).
+    drm3_speed: f64,
+    /// DRM3 target radius of the position-error run (m).
+    target_radius: f64,
+    /// Decreasing radii of the minimum-steering-radius search (m).
+    radii: Vec<f64>,
+}
+
+impl Settings {
+    fn new(quick: bool) -> Self {
+        if quick {
+            Self {
+                drm1: (0.5, 0.3, 2.0),
+                drm2: (0.1, 0.3, 1.6),
+                slip: (1.0, 0.3, 2.5),
+                drm3_speed: 1.0,
+                target_radius: 6.0,
+                radii: vec![6.0, 4.0, 2.0, 1.0],
+            }
+        } else {
+            Self {
+                drm1: (0.5, 0.1, 2.5),
+                drm2: (0.1, 0.1, 2.0),
+                slip: (1.0, 0.1, 3.0),
+                drm3_speed: 1.0,
+                target_radius: 6.0,
+                radii: vec![10.0, 8.0, 7.0, 6.0, 5.0, 4.0, 3.0, 2.5, 2.0, 1.5, 1.0, 0.75],
+            }
+        }
+    }
+}
+
+/// Everything simulated for one architecture.
+struct Simulated {
+    name: String,
+    mass: f64,
+    drm1_speed: f64,
+    drm1: Run,
+    drm2_speed: f64,
+    drm2: Run,
+    min_radius: f64,
+    slip_speed: f64,
+    circle: Run,
+    runs: Vec<Run>,
+    seconds: f64,
+    /// Searches in which no run completed, and the value scored instead.
+    notes: Vec<String>,
+}
+
+impl Simulated {
+    /// The figure `drm.criterion` (names of `scripts/lunar/trade.toml`).
+    fn figure(&self, drm: &str, criterion: &str) -> Option<f64> {
+        let nominal = match drm {
+            "DRM1" => &self.drm1,
+            "DRM2" => &self.drm2,
+            _ => &self.circle,
+        };
+        Some(match (drm, criterion) {
+            ("DRM1", "speed") => self.drm1_speed,
+            ("DRM2", "speed") => self.drm2_speed,
+            ("DRM3", "min_steering_radius") => self.min_radius,
+            ("DRM3", "position_error") => self.circle.radial_error_rms(),
+            ("DRM3", "slip_stability") => self.slip_speed,
+            (_, "a_rms") => nominal.acceleration_rms(),
+            (_, "pitch_rms") => nominal.pitch_rms(),
+            (_, "roll_rms") => nominal.roll_rms(),
+            (_, "mean_power") => nominal.mean_power(),
+            (_, "peak_power") => nominal.peak_power(),
+            _ => return None,
+        })
+    }
+}
+
+fn simulate(name: &str, s: &Settings) -> Result<Simulated, String> {
+    let start = Instant::now();
+    let mass = builtin(name)
+        .ok_or("no such architecture")?
+        .map_err(|e| e.to_string())?
+        .tree()
+        .map_err(|e| e.to_string())?
+        .mass();
+    let mut runs = Vec::new();
+    let mut notes = Vec::new();
+    // A search in which nothing completed is scored with half its slowest speed (or twice its
+    // largest radius) so the trade can still normalise; the report lists each such case.
+    let mut speed_or_note = |what: &str, found: Option<f64>, tried: &[Run]| {
+        found.unwrap_or_else(|| {
+            let slowest = tried.iter().map(|r| r.speed).fold(f64::INFINITY, f64::min);
+            notes.push(format!(
+                "{name} {what}: no run completed down to {slowest} m/s; scored as {} m/s",
+                0.5 * slowest
+            ));
+            0.5 * slowest
+        })
+    };
+    let (v1, r1) = merit::critical_speed(name, Mission::Drm1, s.drm1.0, s.drm1.1, s.drm1.2)?;
+    let drm1_speed = speed_or_note("DRM1 critical speed", v1, &r1);
+    let drm1 = r1[0].clone();
+    runs.extend(r1);
+    let (v2, r2) = merit::critical_speed(name, Mission::Drm2, s.drm2.0, s.drm2.1, s.drm2.2)?;
+    let drm2_speed = speed_or_note("DRM2 critical speed", v2, &r2);
+    let drm2 = r2[0].clone();
+    runs.extend(r2);
+    let circle_mission = Mission::Drm3 {
+        radius: s.target_radius,
+    };
+    let (v4, r4) = merit::critical_speed(name, circle_mission, s.slip.0, s.slip.1, s.slip.2)?;
+    let slip_speed = speed_or_note("DRM3 slip stability", v4, &r4);
+    runs.extend(r4);
+    let (radius, r3) = merit::min_steering_radius(name, &s.radii, s.drm3_speed)?;
+    runs.extend(r3);
+    let min_radius = radius.unwrap_or_else(|| {
+        let largest = s.radii.iter().copied().fold(0.0, f64::max);
+        notes.push(format!(
+            "{name} minimum steering radius: no 360° turn completed down from {largest} m; scored as {} m",
+            2.0 * largest
+        ));
+        2.0 * largest
+    });
+    let circle = merit::run_checked(name, circle_mission, s.drm3_speed, false)?;
+    runs.push(circle.clone());
+    Ok(Simulated {
+        name: name.into(),
+        mass,
+        drm1_speed,
+        drm1,
+        drm2_speed,
+        drm2,
+        min_radius,
+        slip_speed,
+        circle,
+        runs,
+        seconds: start.elapsed().as_secs_f64(),
+        notes,
+    })
+}
+
+/// Runs `cargo xtask trade` (from a debug build of xtask, by re-running itself in release:
+/// the simulations are the physics crate's, and a debug build of it is some 30 times slower).
+pub fn run(args: &Args) -> anyhow::Result<()> {
+    if cfg!(debug_assertions) {
+        let here = std::env::current_dir()?;
+        let mut cmd = crate::workspace::cargo();
+        cmd.args(["run", "--quiet", "--release", "-p", "xtask", "--", "trade"]);
+        cmd.arg("--spec").arg(here.join(&args.spec));
+        cmd.arg("--out-dir").arg(here.join(&args.out_dir));
+        if args.quick {
+            cmd.arg("--quick");
+        }
+        return crate::workspace::run(&mut cmd);
+    }
+    let spec = TradeSpec::load(&args.spec).map_err(|e| anyhow!(e))?;
+    let settings = Settings::new(args.quick);
+    let t0 = Instant::now();
+    eprintln!(
+        "xtask trade: simulating {} architectures ({} searches) in parallel",
+        ARCHITECTURES.len(),
+        if args.quick { "quick" } else { "full" }
+    );
+    let results: Vec<Result<Simulated, String>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = ARCHITECTURES
+            .iter()
+            .map(|name| {
+                let settings = settings.clone();
+                scope.spawn(move || {
+                    let r = simulate(name, &settings);
+                    match &r {
+                        Ok(s) => eprintln!(
+                            "xtask trade: {name} done in {:.0} s ({} runs)",
+                            s.seconds,
+                            s.runs.len()
+                        ),
+                        Err(e) => eprintln!("xtask trade: {name} failed: {e}"),
+                    }
+                    r
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err("simulation thread panicked".into()))
+            })
+            .collect()
+    });
+    let sims: Vec<Simulated> = results
+        .into_iter()
+        .collect::<Result<_, _>>()
+        .map_err(|e| anyhow!(e))?;
+    let wall = t0.elapsed().as_secs_f64();
+    let mut data = TradeSpec::thesis();
+    data.architectures = sims.iter().map(|s| s.name.clone()).collect();
+    for d in &mut data.drm {
+        for c in &mut d.criteria {
+            let values = sims
+                .iter()
+                .map(|s| s.figure(&d.name, &c.name))
+                .collect::<Option<Vec<f64>>>()
+                .ok_or_else(|| anyhow!("no simulated figure {}.{}", d.name, c.name))?;
+            c.values = Some(values);
+        }
+    }
+    data.mass.values = Some(sims.iter().map(|s| s.mass).collect());
+    let ours = analyse(&spec, &data).map_err(|e| anyhow!("trade on simulated figures: {e}"))?;
+    let thesis = analyse(&spec, &TradeSpec::thesis()).map_err(|e| anyhow!(e))?;
+    let dir = args.out_dir.join("simulated");
+    std::fs::create_dir_all(&dir).with_context(|| dir.display().to_string())?;
+    let source = "our own simulations, in process (`cargo xtask trade`: the physics crate \
+                  called directly, not lunar_rover.fmu)";
+    write_all(&dir, &spec, &ours, source).map_err(|e| anyhow!(e))?;
+    let mut report = std::fs::read_to_string(dir.join("report.md"))?;
+    report.push_str(&comparison(
+        &spec, &data, &ours, &thesis, &sims, &settings, wall,
+    ));
+    std::fs::write(dir.join("report.md"), report)?;
+    std::fs::write(dir.join("runs.csv"), runs_csv(&sims))?;
+    traces(&dir, &sims)?;
+    eprintln!(
+        "xtask trade: wrote {} ({wall:.0} s wall for the simulations)",
+        dir.display()
+    );
+    Ok(())
+}
+
+/// `runs.csv`: every run, its speed and outcome.
+fn runs_csv(sims: &[Simulated]) -> String {
+    let mut s =
+        String::from("architecture,mission,radius_m,speed_m_s,outcome,simulated_s,rhs_evals\n");
+    for sim in sims {
+        for r in &sim.runs {
+            let (mission, radius) = mission_name(&r.mission);
+            let outcome = match &r.outcome {
+                merit::Outcome::Completed => "completed".to_string(),
+                merit::Outcome::Failed(why) => format!("failed: {}", why.replace(',', ";")),
+            };
+            let _ = writeln!(
+                s,
+                "{},{mission},{radius},{:.2},{outcome},{:.2},{}",
+                sim.name,
+                r.speed,
+                r.samples.last().map_or(0.0, |x| x.t),
+                r.rhs_evals
+            );
+        }
+    }
+    s
+}
+
+fn mission_name(m: &Mission) -> (&'static str, String) {
+    match m {
+        Mission::Drm1 => ("DRM1", String::new()),
+        Mission::Drm2 => ("DRM2", String::new()),
+        Mission::Drm3 { radius } => ("DRM3", format!("{radius}")),
+    }
+}
+
+/// Per-DRM traces of the nominal runs: CSV and SVG plots.
+fn traces(dir: &Path, sims: &[Simulated]) -> anyhow::Result<()> {
+    for (drm, angle, pick) in [
+        (
+            "DRM1",
+            ("pitch", 1usize),
+            (|s: &Simulated| &s.drm1) as fn(&Simulated) -> &Run,
+        ),
+        ("DRM2", ("roll", 0usize), |s: &Simulated| &s.drm2),
+        ("DRM3", ("roll", 0usize), |s: &Simulated| &s.circle),
+    ] {
+        let mut csv = format!(
+            "architecture,t_s,x_m,y_m,z_m,marker_acceleration_m_s2,{}_deg,power_w\n",
+            angle.0
+        );
+        for s in sims {
+            for x in &pick(s).samples {
+                let _ = writeln!(
+                    csv,
+                    "{},{:.3},{:.4},{:.4},{:.4},{:.5},{:.4},{:.4}",
+                    s.name,
+                    x.t,
+                    x.position[0],
+                    x.position[1],
+                    x.position[2],
+                    x.marker_acceleration,
+                    x.attitude[angle.1].to_degrees(),
+                    x.power
+                );
+            }
+        }
+        std::fs::write(dir.join(format!("traces_{drm}.csv")), csv)?;
+        type Series = Vec<(String, Vec<(f64, f64)>)>;
+        let series = |f: &dyn Fn(&merit::Sample) -> f64| -> Series {
+            sims.iter()
+                .map(|s| {
+                    let pts = pick(s).samples.iter().map(|x| (x.t, f(x))).collect();
+                    (s.name.clone(), pts)
+                })
+                .collect()
+        };
+        let plots: [(&str, String, Series); 3] = [
+            (
+                "acceleration",
+                "marker acceleration [m/s²]".into(),
+                series(&|x| x.marker_acceleration),
+            ),
+            (
+                angle.0,
+                format!("{} [deg]", angle.0),
+                series(&|x| x.attitude[angle.1].to_degrees()),
+            ),
+            ("power", "electrical power [W]".into(), series(&|x| x.power)),
+        ];
+        for (file, label, data) in plots {
+            let path = dir.join(format!("{drm}_{file}.svg"));
+            trace_svg(&path, &format!("{drm}: {label}"), &label, &data).map_err(|e| anyhow!(e))?;
+        }
+    }
+    Ok(())
+}
+
+/// The report's closing sections: our figures beside the thesis's, and why they differ.
+fn comparison(
+    spec: &TradeSpec,
+    data: &TradeSpec,
+    ours: &TradeResult,
+    thesis: &TradeResult,
+    sims: &[Simulated],
+    s: &Settings,
+    wall: f64,
+) -> String {
+    let thesis_data = TradeSpec::thesis();
+    let mut out = String::new();
+    let _ = writeln!(out, "\n## Our simulations beside the thesis\n");
+    let _ = writeln!(
+        out,
+        "Each cell is ours / the thesis's (Tables 7.1, 7.3, 7.5, 7.7). Nominal runs: DRM1 at {} m/s, DRM2 at {} m/s, DRM3 on a {} m circle at {} m/s.\n",
+        s.drm1.0, s.drm2.0, s.target_radius, s.drm3_speed
+    );
+    let names = &data.architectures;
+    let _ = writeln!(out, "| DRM | criterion | {} |", names.join(" | "));
+    let _ = writeln!(out, "|---|---|{}", "---|".repeat(names.len()));
+    for d in &spec.drm {
+        for c in &d.criteria {
+            let a = data.value(&d.name, &c.name).cloned().unwrap_or_default();
+            let b = thesis_data
+                .value(&d.name, &c.name)
+                .cloned()
+                .unwrap_or_default();
+            let cells: Vec<String> = a
+                .iter()
+                .zip(&b)
+                .map(|(x, y)| format!("{} / {}", fmt(*x), fmt(*y)))
+                .collect();
+            let _ = writeln!(
+                out,
+                "| {} | {} | {} |",
+                d.name,
+                c.label.clone().unwrap_or(c.name.clone()),
+                cells.join(" | ")
+            );
+        }
+    }
+    let masses: Vec<String> = sims
+        .iter()
+        .zip(thesis_data.mass.values.clone().unwrap_or_default())
+        .map(|(x, y)| format!("{} / {}", fmt(x.mass), fmt(y)))
+        .collect();
+    let _ = writeln!(out, "| - | MASS [kg] | {} |", masses.join(" | "));
+    let gains: Vec<String> = sims
+        .iter()
+        .map(|x| fmt(x.circle.path_radius() / s.target_radius))
+        .collect();
+    let _ = writeln!(
+        out,
+        "| DRM3 | steering gain (path radius / target radius; not a trade criterion) | {} |",
+        gains.join(" | ")
+    );
+    let _ = writeln!(out, "\nScores (0-10), ours / the thesis's:\n");
+    let _ = writeln!(out, "| level | {} |", names.join(" | "));
+    let _ = writeln!(out, "|---|{}", "---|".repeat(names.len()));
+    for ((drm, a), (_, b)) in ours.drms.iter().zip(&thesis.drms) {
+        let _ = writeln!(out, "| {drm} | {} |", pair(&a.scores, &b.scores));
+    }
+    let _ = writeln!(
+        out,
+        "| final | {} |",
+        pair(&ours.final_table.scores, &thesis.final_table.scores)
+    );
+    let rank = |r: &TradeResult| {
+        let mut idx: Vec<usize> = (0..r.architectures.len()).collect();
+        idx.sort_by(|&i, &j| r.final_table.scores[j].total_cmp(&r.final_table.scores[i]));
+        idx.iter()
+            .map(|&i| r.architectures[i].clone())
+            .collect::<Vec<_>>()
+            .join(" > ")
+    };
+    let _ = writeln!(
+        out,
+        "\nRanking: ours {}; the thesis's {}.\n",
+        rank(ours),
+        rank(thesis)
+    );
+    let _ = writeln!(out, "## How each nominal run ended\n");
+    for sim in sims {
+        for (what, r) in [
+            ("DRM1", &sim.drm1),
+            ("DRM2", &sim.drm2),
+            ("DRM3 circle", &sim.circle),
+        ] {
+            let _ = writeln!(
+                out,
+                "- {} {what} at {} m/s: {}",
+                sim.name,
+                r.speed,
+                match &r.outcome {
+                    merit::Outcome::Completed => "completed".to_string(),
+                    merit::Outcome::Failed(w) =>
+                        format!("failed ({w}); its figures cover the run up to the failure"),
+                }
+            );
+        }
+    }
+    let notes: Vec<&String> = sims.iter().flat_map(|x| &x.notes).collect();
+    if !notes.is_empty() {
+        let _ = writeln!(out, "\nSearches in which no run completed (scored with a stand-in value so the trade can normalise):\n");
+        for n in notes {
+            let _ = writeln!(out, "- {n}");
+        }
+    }
+    let _ = writeln!(out, "\nEvery run of every search is in `runs.csv`. Simulations: {wall:.0} s wall on this machine, all four architectures in parallel.\n");
+    out.push_str(REASONS);
+    out
+}
+
+/// Why our figures differ from the thesis's (kept with the code that produces them).
+const REASONS: &str = "## Why our numbers differ from the thesis's\n\n\
+- **The missions' geometry is partly ours.** The thesis's Figure 5.1-5.3 are not in its text: the DRM1 run-up and run-out (6 m each), the DRM2 block plan size and spacing, and the fillet radii are ours (`trrex_models::lunar::drm`). RMS figures average over the whole run, so run lengths change them.\n\
+- **Failure thresholds are ours.** The thesis names its failure modes (loss of traction, excessive deviation) but no thresholds; ours are 60° of roll or pitch, 0.5 m of sideways drift or 20° of heading on the straight missions, leaving [R/2, 2R] on a circle, and twice the nominal time plus 10 s (`trrex_models::lunar::merit`). Critical speeds and the minimum radius move with them.\n\
+- **The control laws are our reading.** Eq. 6.5's slippage term is written without units; we scale it as a fraction (0.5) of each wheel's friction-limited torque, which makes the speed loop proportional and soft. The pose laws level on a plane fitted to the wheel centres, and the PD gains are ours (the thesis gives none). A soft speed loop is also why skid steering turns far wider than commanded here: the wheel-speed differential the command asks for is not enforced against the lateral friction.\n\
+- **Friction transition.** The thesis gives no stiction or transition speeds; ours (0.05 and 0.15 m/s) are chosen for the integration step and their effect measured (`trrex_models::lunar` docs).\n\
+- **No motor dynamics.** Motors are ideal torque sources with a limit and the eq. 5.1 power; the thesis used representative catalogue motors whose R and K_t we do not know (ours are in the descriptions).\n\
+- **What agrees by construction:** the masses (Table 7.7) and the complexity matrices (Tables 7.9-7.12, judgement, taken from the thesis).\n";
+
+fn fmt(x: f64) -> String {
+    if !x.is_finite() {
+        return format!("{x}");
+    }
+    let a = x.abs();
+    if a >= 100.0 {
+        format!("{x:.1}")
+    } else if a >= 1.0 {
+        format!("{x:.2}")
+    } else {
+        format!("{x:.3}")
+    }
+}
+
+fn pair(a: &[f64], b: &[f64]) -> String {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| format!("{x:.2} / {y:.2}"))
+        .collect::<Vec<_>>()
+        .join(" | ")
+}
