@@ -8,6 +8,7 @@
 //! - [`types`] — the C declarations of `fmi2TypesPlatform.h` / `fmi2FunctionTypes.h`; the
 //!   importer side (`trrex` runtime) uses them like including the headers.
 //! - [`variable`], [`units`] — the variable table and unit catalogue, the one source of truth.
+//! - [`glue`] — variable-table builders and the built-simulation holder the model crates share.
 //! - [`xml`] — modelDescription.xml and the GUID generated from them.
 //! - [`model`] — the [`FmuModel`] trait.
 //! - [`instance`] — one instance: state machine, argument checks, time, FMU states.
@@ -62,6 +63,7 @@
 #[cfg(feature = "capture")]
 pub mod capture;
 pub mod exports;
+pub mod glue;
 pub mod handles;
 #[cfg(feature = "importer")]
 pub mod importer;
@@ -69,6 +71,8 @@ pub mod instance;
 pub mod logger;
 pub mod model;
 pub mod resources;
+#[cfg(feature = "capture")]
+pub mod testing;
 pub mod types;
 pub mod units;
 pub mod variable;

@@ -83,6 +83,11 @@ pub const UNITS: &[Unit] = &[
         }],
     },
     Unit {
+        name: "1/m",
+        base: base(0, -1, 0, 0),
+        display_units: &[],
+    },
+    Unit {
         name: "m/s",
         base: base(0, 1, -1, 0),
         display_units: &[DisplayUnit {
