@@ -59,6 +59,13 @@ pub const FMUS: &[FmuSpec] = &[
         xml_bin: "tracked_xml",
         resources: &["models/params/tracked"],
     },
+    FmuSpec {
+        package: "trrex-lunar-rover-fmu",
+        model_identifier: "lunar_rover",
+        library: "lunar_rover",
+        xml_bin: "lunar_rover_xml",
+        resources: &["models/params/lunar"],
+    },
 ];
 
 /// Options of `cargo xtask fmu`.
