@@ -112,20 +112,15 @@ pub fn leak(s: String) -> &'static str {
 }
 
 /// The simulation of an FMU, or why the current parameters could not build one.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub enum Built<S> {
     /// Nothing built yet (before `fmi2EnterInitializationMode`).
+    #[default]
     NotYet,
     /// The simulation.
     Ready(S),
     /// The reason the last build failed.
     Failed(String),
-}
-
-impl<S> Default for Built<S> {
-    fn default() -> Self {
-        Self::NotYet
-    }
 }
 
 impl<S> Built<S> {

@@ -252,10 +252,10 @@ pub fn trace_svg(
         y0 = y0.min(y);
         y1 = y1.max(y);
     }
-    if !(x0 < x1) {
+    if x0 >= x1 {
         (x0, x1) = (0.0, 1.0);
     }
-    if !(y0 < y1) {
+    if y0 >= y1 {
         (y0, y1) = (y0.min(0.0) - 1.0, y1.max(0.0) + 1.0);
     }
     let pad = 0.05 * (y1 - y0);
