@@ -300,25 +300,29 @@ pub fn trace_svg(
 mod tests {
     use super::*;
 
-    /// Each series is drawn as one polyline with its name in the legend; points that are not
-    /// finite are left out rather than breaking the plot.
+    /// Each series is drawn as one more polyline (and a legend line) with its name in the
+    /// legend; points that are not finite are left out rather than breaking the plot.
     #[test]
     fn trace_svg_draws_each_series_with_its_name() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("power.svg");
-        let series = vec![
-            (
-                "RB".to_string(),
-                vec![(0.0, 1.0), (1.0, 2.0), (2.0, f64::NAN)],
-            ),
-            ("HBD".to_string(), vec![(0.0, 3.0), (2.0, 4.0)]),
-        ];
-        trace_svg(&path, "DRM1: power", "power [W]", &series).unwrap();
-        let svg = std::fs::read_to_string(&path).unwrap();
-        for text in ["DRM1: power", "power [W]", ">RB<", ">HBD<"] {
+        let hbd = ("HBD".to_string(), vec![(0.0, 3.0), (2.0, 4.0)]);
+        // Inside HBD's ranges, so both plots have the same axes and grid.
+        let rb = (
+            "RB".to_string(),
+            vec![(0.5, 3.2), (1.0, 3.5), (1.5, f64::NAN)],
+        );
+        let polylines = |series: &[(String, Vec<(f64, f64)>)]| {
+            trace_svg(&path, "DRM1: power", "power [W]", series).unwrap();
+            let svg = std::fs::read_to_string(&path).unwrap();
+            (svg.matches("<polyline").count(), svg)
+        };
+        let (one, _) = polylines(std::slice::from_ref(&hbd));
+        let (two, svg) = polylines(&[hbd.clone(), rb]);
+        assert_eq!(two, one + 2, "a line and a legend line per series");
+        for text in ["DRM1: power", "power [W]", "RB\n</text>", "HBD\n</text>"] {
             assert!(svg.contains(text), "{text} missing");
         }
-        assert_eq!(svg.matches("<polyline").count(), 2, "{svg}");
         // Nothing finite at all: an empty frame, not an error.
         let empty = vec![("RB".to_string(), vec![(f64::NAN, f64::NAN)])];
         trace_svg(&path, "empty", "y", &empty).unwrap();
