@@ -466,14 +466,15 @@ impl Instance {
     pub fn get_boolean(&mut self, vrs: &[u32], out: &mut [bool]) -> Result<(), FmuError> {
         same_len("fmi2GetBoolean", vrs.len(), out.len())?;
         self.usable("fmi2GetBoolean")?;
-        let mut raw = vec![FMI2_FALSE; vrs.len()];
+        let (mut stack, mut heap) = ([FMI2_FALSE; SMALL_BOOLEANS], Vec::new());
+        let raw = boolean_buffer(vrs.len(), &mut stack, &mut heap);
         // SAFETY: `vrs` and `raw` have `vrs.len()` elements.
         let s = unsafe {
             (self.api().get_boolean)(self.component, vrs.as_ptr(), vrs.len(), raw.as_mut_ptr())
         };
         self.check("fmi2GetBoolean", s)?;
-        for (o, r) in out.iter_mut().zip(raw) {
-            *o = r != FMI2_FALSE;
+        for (o, r) in out.iter_mut().zip(raw.iter()) {
+            *o = *r != FMI2_FALSE;
         }
         Ok(())
     }
@@ -520,7 +521,11 @@ impl Instance {
     pub fn set_boolean(&mut self, vrs: &[u32], values: &[bool]) -> Result<(), FmuError> {
         same_len("fmi2SetBoolean", vrs.len(), values.len())?;
         self.usable("fmi2SetBoolean")?;
-        let raw: Vec<fmi2Boolean> = values.iter().map(|&b| b as fmi2Boolean).collect();
+        let (mut stack, mut heap) = ([FMI2_FALSE; SMALL_BOOLEANS], Vec::new());
+        let raw = boolean_buffer(vrs.len(), &mut stack, &mut heap);
+        for (r, &b) in raw.iter_mut().zip(values) {
+            *r = b as fmi2Boolean;
+        }
         // SAFETY: `vrs` and `raw` have `vrs.len()` elements.
         let s = unsafe {
             (self.api().set_boolean)(self.component, vrs.as_ptr(), vrs.len(), raw.as_ptr())
@@ -667,6 +672,24 @@ impl Drop for Instance {
             }
             (api.free_instance)(self.component);
         }
+    }
+}
+
+/// Booleans converted to and from `fmi2Boolean` on the stack up to this many (a master reads
+/// and writes a few at every communication step; no allocation for them).
+const SMALL_BOOLEANS: usize = 32;
+
+/// A zeroed `fmi2Boolean` buffer of `n` values: on the stack when it fits, else in `heap`.
+fn boolean_buffer<'a>(
+    n: usize,
+    stack: &'a mut [fmi2Boolean; SMALL_BOOLEANS],
+    heap: &'a mut Vec<fmi2Boolean>,
+) -> &'a mut [fmi2Boolean] {
+    if n <= SMALL_BOOLEANS {
+        &mut stack[..n]
+    } else {
+        heap.resize(n, FMI2_FALSE);
+        heap
     }
 }
 

@@ -37,7 +37,7 @@ impl Master {
                 reason: "it is connected to an output".into(),
             });
         }
-        check_bounds(&self.name_of(v), var, &value)?;
+        check_bounds(|| self.name_of(v), var, &value)?;
         self.write(v, &value)
     }
 }

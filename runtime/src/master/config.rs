@@ -5,6 +5,7 @@
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
+use super::cache::ValueCache;
 use super::{Experiment, Master, MasterOptions, Slot, Stage, VarRef, VarType};
 use crate::error::MasterError;
 use crate::fmi::instance::{Fmu, Instance};
@@ -46,7 +47,7 @@ impl Master {
                 name,
                 instance,
                 fmu,
-                cache: vec![None; n],
+                cache: ValueCache::new(n),
             });
         }
         check_fixed_step_fmus(&slots, &experiment)?;
@@ -54,8 +55,10 @@ impl Master {
         Ok(Self {
             slots,
             connections: Vec::new(),
+            propagated: Vec::new(),
             pending: Vec::new(),
             recorded,
+            row_plan: None,
             experiment,
             options,
             k: 0,
@@ -207,7 +210,7 @@ impl Master {
                 reason: describe_unsettable(var),
             });
         }
-        check_bounds(&full, var, &value)?;
+        check_bounds(|| full.clone(), var, &value)?;
         if self.connections.iter().any(|&(_, t)| t == v) {
             return Err(MasterError::NotSettable {
                 name: full,
@@ -234,6 +237,7 @@ impl Master {
             refs.push(v);
         }
         self.recorded = refs;
+        self.row_plan = None;
         Ok(())
     }
 
@@ -345,7 +349,13 @@ pub(super) fn describe_unsettable(var: &Variable) -> String {
     }
 }
 
-pub(super) fn check_bounds(name: &str, var: &Variable, value: &Value) -> Result<(), MasterError> {
+/// Checks `value` against the variable's min/max; `name` (formatted only for the error: this runs
+/// at every supervised write) names it in the message.
+pub(super) fn check_bounds(
+    name: impl FnOnce() -> String,
+    var: &Variable,
+    value: &Value,
+) -> Result<(), MasterError> {
     let x = match value {
         Value::Real(x) => *x,
         Value::Integer(i) => *i as f64,
@@ -357,7 +367,7 @@ pub(super) fn check_bounds(name: &str, var: &Variable, value: &Value) -> Result<
         let lo = var.min.map_or("-inf".into(), |m| m.to_string());
         let hi = var.max.map_or("inf".into(), |m| m.to_string());
         return Err(MasterError::NotSettable {
-            name: name.to_string(),
+            name: name(),
             reason: format!("{x} is outside its range [{lo}, {hi}]"),
         });
     }

@@ -90,7 +90,7 @@ struct Slot {
     instance: Instance,
     fmu: Fmu,
     /// Values read at the current communication point, by variable index.
-    cache: Vec<Option<Value>>,
+    cache: cache::ValueCache,
 }
 
 impl Slot {
@@ -117,10 +117,14 @@ pub struct Master {
     slots: Vec<Slot>,
     /// (output, input) pairs, copied at every communication point.
     connections: Vec<(VarRef, VarRef)>,
+    /// The values being copied along the connections (kept to reuse its allocation).
+    propagated: Vec<Value>,
     /// Start values given before the run, written during initialization.
     pending: Vec<(VarRef, Value)>,
     /// The result columns.
     recorded: Vec<VarRef>,
+    /// How a row of them is read (built at the first row; its buffers are reused).
+    row_plan: Option<cache::RowPlan>,
     /// Time span and step.
     experiment: Experiment,
     /// Algorithm options.

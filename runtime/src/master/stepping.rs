@@ -235,14 +235,23 @@ impl Master {
     /// Every output is read before any input is written (Jacobi), so with direct feedthrough
     /// the order of the connections does not matter.
     pub(super) fn propagate(&mut self) -> Result<(), MasterError> {
-        let mut values = Vec::with_capacity(self.connections.len());
-        for i in 0..self.connections.len() {
-            values.push(self.read(self.connections[i].0)?);
+        if self.connections.is_empty() {
+            return Ok(());
         }
-        for (i, value) in values.iter().enumerate() {
-            self.write(self.connections[i].1, value)?;
-        }
-        Ok(())
+        // The buffer is kept between steps: no allocation per step.
+        let mut values = std::mem::take(&mut self.propagated);
+        values.clear();
+        let result = (|| {
+            for i in 0..self.connections.len() {
+                values.push(self.read(self.connections[i].0)?);
+            }
+            for (i, value) in values.iter().enumerate() {
+                self.write(self.connections[i].1, value)?;
+            }
+            Ok(())
+        })();
+        self.propagated = values;
+        result
     }
 
     pub(super) fn terminate_all(&mut self) -> Result<(), MasterError> {
