@@ -22,7 +22,7 @@ use crate::fmi::model_description::{ModelDescription, Variable};
 use crate::inputs::{InputFeeder, InputTable};
 use crate::master::{Experiment, Master, MasterOptions, RunSummary, Supervisor};
 use crate::plot::plot_svg;
-use crate::results::{CsvWriter, Recording, ResultSink, Tee};
+use crate::results::{ClockThrottle, CsvWriter, Recording, ResultSink, Tee};
 
 /// trrex: co-simulation of FMI 2.0 FMUs with rhai mission scripts.
 #[derive(Parser, Debug)]
@@ -347,29 +347,43 @@ pub(crate) fn install_interrupt_handler(flag: Arc<AtomicBool>) {
     });
 }
 
-/// A progress bar shown only for runs longer than a second, on a terminal, outside CI.
+/// A progress bar shown only for runs longer than a second, on a terminal, outside CI. It is
+/// redrawn at most every [`Progress::REDRAW`]; the clock is read about once a millisecond
+/// ([`ClockThrottle`]), not at every communication step.
 struct Progress {
     bar: Option<indicatif::ProgressBar>,
     started: Instant,
+    last_draw: Option<Instant>,
+    clock: ClockThrottle,
     enabled: bool,
     exp: Experiment,
 }
 
 impl Progress {
+    /// Shortest time between two redraws.
+    const REDRAW: Duration = Duration::from_millis(100);
+
     fn new(exp: &Experiment) -> Self {
         let enabled = std::io::stderr().is_terminal() && std::env::var_os("CI").is_none();
         Self {
             bar: None,
             started: Instant::now(),
+            last_draw: None,
+            clock: ClockThrottle::new(),
             enabled,
             exp: *exp,
         }
     }
 
     fn update(&mut self, t: f64) {
-        if !self.enabled {
+        if !self.enabled || !self.clock.due() {
             return;
         }
+        let now = Instant::now();
+        if self.last_draw.is_some_and(|last| now - last < Self::REDRAW) {
+            return;
+        }
+        self.last_draw = Some(now);
         let permille = |t: f64| {
             ((t - self.exp.start_time) / (self.exp.stop_time - self.exp.start_time) * 1000.0)
                 .clamp(0.0, 1000.0) as u64
