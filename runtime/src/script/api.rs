@@ -4,11 +4,13 @@
 //! master only while the callback runs ([`Binding`]); used at any other time (a handle kept in
 //! `this`, say) it fails with a clear error instead of touching freed memory.
 //!
-//! Variable names are resolved once and cached by name, so `sim.get("theta")` in `on_step`
-//! costs a hash lookup plus the master's cached read: no allocation after the first step.
-//! The lookup hashes with FNV-1a ([`NameHasher`]): names are a few bytes, so SipHash's setup
-//! (and its resistance to crafted keys, pointless for names from one's own script) would cost
-//! several times the lookup itself.
+//! Variable names are resolved once into handles. A name written as a literal in the script
+//! (`sim.get("theta")`) reaches `get` as the same shared string at every call, so its handle is
+//! found by the string's identity in a small direct-mapped table ([`Recent`]): one pointer
+//! comparison, no hashing of the name, no map lookup. Names built at run time (`leg[${j}].cmd`)
+//! are new strings each time and go through the name map, hashed with FNV-1a ([`NameHasher`]):
+//! names are a few bytes, so SipHash's setup (and its resistance to crafted keys, pointless for
+//! names from one's own script) would cost several times the lookup itself.
 
 use std::cell::{RefCell, RefMut};
 use std::collections::HashMap;
@@ -52,6 +54,32 @@ impl Hasher for NameHasher {
     }
 }
 
+/// Entries of [`Recent`].
+const RECENT: usize = 32;
+
+/// Handles by name-string identity, direct mapped on the string's address. An entry keeps its
+/// string alive, so an address in the table is never reused by another string while it is
+/// there: equal identity means the same immutable text.
+#[derive(Default)]
+struct Recent([Option<(ImmutableString, VarRef)>; RECENT]);
+
+impl Recent {
+    fn slot(name: &ImmutableString) -> usize {
+        (name.as_str().as_ptr() as usize >> 4) % RECENT
+    }
+
+    fn get(&self, name: &ImmutableString) -> Option<VarRef> {
+        match &self.0[Self::slot(name)] {
+            Some((known, v)) if known.ptr_eq(name) => Some(*v),
+            _ => None,
+        }
+    }
+
+    fn put(&mut self, name: &ImmutableString, v: VarRef) {
+        self.0[Self::slot(name)] = Some((name.clone(), v));
+    }
+}
+
 /// Raw pointer to the master's `SimAccess`, valid only while a [`Binding`] lives.
 struct SimPtr(*mut (dyn SimAccess + 'static));
 
@@ -59,6 +87,10 @@ struct SimPtr(*mut (dyn SimAccess + 'static));
 pub struct Ctx {
     sim: Option<SimPtr>,
     pub(super) vars: HashMap<String, VarRef, BuildHasherDefault<NameHasher>>,
+    /// Handles of the name strings seen last, by string identity.
+    recent: Recent,
+    /// Lookups in `vars` so far (the slow path: a name not seen as this very string).
+    pub(super) name_lookups: u64,
     /// Variable names offered as close matches when a name does not resolve.
     pub known_names: Vec<String>,
     /// Communication time of the current callback, s.
@@ -82,8 +114,20 @@ impl Ctx {
         }
     }
 
+    /// The handle of `name`: by the string's identity when this very string was seen, else
+    /// [`Ctx::var`].
+    fn handle(&mut self, name: &ImmutableString) -> Rr<VarRef> {
+        if let Some(v) = self.recent.get(name) {
+            return Ok(v);
+        }
+        let v = self.var(name)?;
+        self.recent.put(name, v);
+        Ok(v)
+    }
+
     /// The cached handle of `name`, resolving it on first use.
     fn var(&mut self, name: &str) -> Rr<VarRef> {
+        self.name_lookups += 1;
         if let Some(v) = self.vars.get(name) {
             return Ok(*v);
         }
@@ -115,8 +159,8 @@ impl Ctx {
         }
     }
 
-    fn get(&mut self, name: &str) -> Rr<Dynamic> {
-        let v = self.var(name)?;
+    fn get(&mut self, name: &ImmutableString) -> Rr<Dynamic> {
+        let v = self.handle(name)?;
         let sim = self.sim()?;
         let value = match v.ty {
             VarType::Real => sim.get_real(v).map(Dynamic::from_float),
@@ -127,8 +171,8 @@ impl Ctx {
         value.or_else(|e| fail(format!("reading '{name}': {e}")))
     }
 
-    fn set(&mut self, name: &str, value: Dynamic) -> Rr<()> {
-        let v = self.var(name)?;
+    fn set(&mut self, name: &ImmutableString, value: Dynamic) -> Rr<()> {
+        let v = self.handle(name)?;
         let sim = self.sim()?;
         let written = match v.ty {
             VarType::Real => sim.set_real(v, to_real(name, &value)?),
@@ -203,6 +247,8 @@ impl SimHandle {
         Self(Rc::new(RefCell::new(Ctx {
             sim: None,
             vars: HashMap::default(),
+            recent: Recent::default(),
+            name_lookups: 0,
             known_names: Vec::new(),
             time: 0.0,
             dt: 0.0,
@@ -274,23 +320,29 @@ fn register_clock(engine: &mut Engine) {
 
 fn register_io(engine: &mut Engine) {
     engine
-        .register_fn("get", |s: &mut SimHandle, name: &str| s.lock().get(name))
+        .register_fn("get", |s: &mut SimHandle, name: ImmutableString| {
+            s.lock().get(&name)
+        })
         // One overload per value type a script writes: rhai finds an exact signature with a
         // single lookup, while a `Dynamic` parameter costs it extra lookups at every call
         // (the resolution cache does not survive between callbacks). The `Dynamic` version
         // stays for the other types, so they get the typed error message.
-        .register_fn("set", |s: &mut SimHandle, name: &str, x: f64| {
-            s.lock().set(name, Dynamic::from_float(x))
+        .register_fn("set", |s: &mut SimHandle, name: ImmutableString, x: f64| {
+            s.lock().set(&name, Dynamic::from_float(x))
         })
-        .register_fn("set", |s: &mut SimHandle, name: &str, i: i64| {
-            s.lock().set(name, Dynamic::from_int(i))
+        .register_fn("set", |s: &mut SimHandle, name: ImmutableString, i: i64| {
+            s.lock().set(&name, Dynamic::from_int(i))
         })
-        .register_fn("set", |s: &mut SimHandle, name: &str, b: bool| {
-            s.lock().set(name, Dynamic::from_bool(b))
-        })
-        .register_fn("set", |s: &mut SimHandle, name: &str, value: Dynamic| {
-            s.lock().set(name, value)
-        })
+        .register_fn(
+            "set",
+            |s: &mut SimHandle, name: ImmutableString, b: bool| {
+                s.lock().set(&name, Dynamic::from_bool(b))
+            },
+        )
+        .register_fn(
+            "set",
+            |s: &mut SimHandle, name: ImmutableString, value: Dynamic| s.lock().set(&name, value),
+        )
         .register_fn("log", |s: &mut SimHandle, msg: &str| s.lock().log(msg))
         .register_fn("log", |s: &mut SimHandle, msg: Dynamic| {
             s.lock().log(&msg.to_string())

@@ -7,7 +7,7 @@
 //! expression depth, data sizes and wall time, so a runaway script ends with an error instead
 //! of hanging the run.
 
-use std::cell::Cell;
+use std::cell::{Cell, RefCell};
 use std::rc::Rc;
 use std::time::{Duration, Instant};
 
@@ -28,6 +28,7 @@ rhai::def_package! {
 use rhai::{Dynamic, Engine, OptimizationLevel};
 
 use super::api::{self, SimHandle};
+use crate::results::ClockThrottle;
 
 /// Resource limits of one script callback (`init`, `on_step` or `finish`).
 #[derive(Clone, Debug)]
@@ -73,6 +74,11 @@ pub struct Watchdog {
     /// Nanoseconds since `epoch` when the running callback must end (`u64::MAX`: none).
     deadline_ns: Rc<Cell<u64>>,
     limit: Duration,
+    /// When arming reads the clock (see [`Watchdog::arm`]).
+    clock: Rc<RefCell<ClockThrottle>>,
+    /// Callbacks armed so far, and the one whose arming (or first check) set the deadline.
+    armed: Rc<Cell<u64>>,
+    deadline_of: Rc<Cell<u64>>,
 }
 
 impl Watchdog {
@@ -81,18 +87,46 @@ impl Watchdog {
             epoch: Instant::now(),
             deadline_ns: Rc::new(Cell::new(u64::MAX)),
             limit,
+            clock: Rc::new(RefCell::new(ClockThrottle::new())),
+            armed: Rc::new(Cell::new(0)),
+            deadline_of: Rc::new(Cell::new(0)),
         }
     }
 
-    /// Starts the clock for one callback.
+    /// Starts the clock for one callback. Reading the clock costs about a fifth of a small
+    /// callback, so when callbacks come fast the clock is read only about once a millisecond
+    /// ([`ClockThrottle`]); the callbacks in between keep the deadline of the last read. A
+    /// callback is stopped only by a deadline set for itself: when a deadline inherited from an
+    /// earlier callback has passed, [`Watchdog::expired`] gives the running one its own full
+    /// budget from that moment instead (so its budget is never short; it may be long by the
+    /// time to its first check, 1024 operations).
     pub fn arm(&self) {
-        let end = self.epoch.elapsed() + self.limit;
-        self.deadline_ns
-            .set(end.as_nanos().min(u64::MAX as u128) as u64);
+        self.armed.set(self.armed.get().wrapping_add(1));
+        if !self.clock.borrow_mut().due() {
+            return;
+        }
+        self.set_deadline(self.epoch.elapsed());
     }
 
+    fn set_deadline(&self, now: Duration) {
+        let end = now + self.limit;
+        self.deadline_ns
+            .set(end.as_nanos().min(u64::MAX as u128) as u64);
+        self.deadline_of.set(self.armed.get());
+    }
+
+    /// The running callback is past its deadline (read every [`CLOCK_EVERY`] operations).
     fn expired(&self) -> bool {
-        self.epoch.elapsed().as_nanos() as u64 > self.deadline_ns.get()
+        let now = self.epoch.elapsed();
+        if now.as_nanos() as u64 <= self.deadline_ns.get() {
+            return false;
+        }
+        if self.deadline_of.get() != self.armed.get() {
+            // The deadline was an earlier callback's (this one was armed without a clock read).
+            self.set_deadline(now);
+            return false;
+        }
+        true
     }
 }
 
@@ -130,4 +164,36 @@ pub fn engine(limits: &Limits, handle: &SimHandle) -> (Engine, Watchdog) {
 
     api::register(&mut engine);
     (engine, watchdog)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_deadline_left_by_an_earlier_callback_never_stops_the_running_one() {
+        let limit = Duration::from_millis(100);
+        let dog = Watchdog::new(limit);
+        // Fast callbacks: arming reads the clock ever more rarely.
+        for _ in 0..5000 {
+            dog.arm();
+            assert!(!dog.expired());
+        }
+        // Callbacks of 60 ms each, within the limit, armed without a clock read: the deadline
+        // they inherit passes during the second one, which must not be stopped.
+        for k in 0..4 {
+            dog.arm();
+            std::thread::sleep(Duration::from_millis(60));
+            assert!(
+                !dog.expired(),
+                "callback {k} of 60 ms stopped by a 100 ms limit"
+            );
+        }
+        // A callback running past a budget of its own is stopped.
+        dog.arm();
+        std::thread::sleep(Duration::from_millis(60));
+        dog.expired();
+        std::thread::sleep(limit + Duration::from_millis(10));
+        assert!(dog.expired(), "a callback past its own deadline runs on");
+    }
 }

@@ -245,6 +245,57 @@ fn helpers_detect_edges_time_and_modes() {
 }
 
 #[test]
+fn literal_names_are_found_by_identity_and_built_names_by_the_map() {
+    // 40 literal names: more than the identity table holds, so entries collide and are
+    // replaced; every value must still come from its own variable.
+    let vars: Vec<(String, VarType, Dynamic)> = (0..40)
+        .map(|i| {
+            (
+                format!("v{i}"),
+                VarType::Real,
+                Dynamic::from_float(f64::from(i)),
+            )
+        })
+        .collect();
+    let refs: Vec<(&str, VarType, Dynamic)> = vars
+        .iter()
+        .map(|(n, t, d)| (n.as_str(), *t, d.clone()))
+        .collect();
+    let reads: Vec<String> = (0..40)
+        .map(|i| format!("sim.get(\"v{i}\") * {}.0", i + 1))
+        .collect();
+    let src = format!(
+        "fn init(sim) {{ this.sum = 0.0; }}\nfn on_step(sim) {{ this.sum += {}; }}",
+        reads.join(" + ")
+    );
+    let mut m = mission(&src);
+    let mut sim = MockSim::with(&refs);
+    run(&mut m, &mut sim, 50).unwrap();
+    let expected: f64 = (0..40)
+        .map(|i| f64::from(i) * f64::from(i + 1))
+        .sum::<f64>()
+        * 50.0;
+    let sum = m.state().read_lock::<Map>().unwrap()["sum"]
+        .as_float()
+        .unwrap();
+    assert_eq!(sum, expected);
+    let lookups = m.handle.lock().name_lookups;
+    assert!(
+        lookups < 40 * 50 / 2,
+        "{lookups} map lookups for 2000 reads"
+    );
+
+    // Two literal names, read 100 times each: the map is asked once per name.
+    let mut m = mission(r#"fn on_step(sim) { sim.set("omega", sim.get("theta") + 1.0); }"#);
+    run(&mut m, &mut MockSim::new(), 100).unwrap();
+    assert_eq!(m.handle.lock().name_lookups, 2);
+    // A name built at run time is a new string every time: the map answers.
+    let mut m = mission(r#"fn on_step(sim) { let a = sim.get("the" + "ta"); }"#);
+    run(&mut m, &mut MockSim::new(), 100).unwrap();
+    assert_eq!(m.handle.lock().name_lookups, 100);
+}
+
+#[test]
 fn names_are_resolved_once() {
     let mut m = mission(r#"fn on_step(sim) { let a = sim.get("theta"); }"#);
     let mut sim = MockSim::new();
