@@ -1,4 +1,23 @@
-//! Benchmark of the FMI export's own cost: `trrex_cylinder` driven through its `fmi2*`
+//! Benchmarks of the cylinder FMU: the physics work it does at an importer's 1 ms communication
+//! steps against a free run, and the FMI export's own cost.
+//!
+//! # Physics work at 1 ms communication steps (group "FMU physics work")
+//! Baseline: paper case 1 run free (`Simulation::advance_to` 5 s, 25 s, 30 s, the controller
+//! switched at 5 s and 25 s) — the integrator's own steps. Cases, all on the same run cut into
+//! 30 000 communication steps of 1 ms:
+//! - the simulation stepped by 1 ms calls reading θ at each, as the FMU's `fmi2DoStep` drives it
+//!   (the look-ahead: the integrator keeps its own steps and answers from its dense output);
+//! - the FMU through its C API, as an importer recording θ drives it (`fmi2SetBoolean` of
+//!   `actuate` at every step, `fmi2DoStep`, `fmi2GetReal` θ): its rhs evaluations come from the
+//!   FMU's own counter, its time includes the FMI layer;
+//! - for comparison, the simulation landing on every point (`set_look_ahead(false)`, what the
+//!   FMU did before the look-ahead: one fresh Dopri5 step per communication step).
+//!
+//! The counter `rhs/free` is each case's right-hand-side evaluations ÷ the free run's (target
+//! ≤ 1.5, with the wall-time ratio).
+//!
+//! # FMI export overhead (group "fmu overhead")
+//! The FMI export's own cost: `trrex_cylinder` driven through its `fmi2*`
 //! functions at a 1 ms communication step, against the physics alone
 //! (`Simulation::advance_to` + `outputs()` at the same points, same inputs).
 //!
@@ -42,8 +61,29 @@ const REALS: [u32; 10] = [
 ];
 const BOOLS: [u32; 3] = [vr::SLIPPING, vr::INTERFERENCE, vr::STALLED];
 
-/// Adds the FMU benchmark group.
+/// Adds the FMU benchmark groups.
 pub fn register(reg: &mut Registry) {
+    reg.add(
+        Group::new(
+            "FMU physics work: cylinder case 1, 1 ms communication steps vs free-running",
+            Case::new(
+                "baseline: free run (3 calls of Simulation::advance_to)",
+                free_run,
+            ),
+        )
+        .case(Case::new(
+            "Simulation stepped in 1 ms calls, theta read (look-ahead)",
+            || stepped(true),
+        ))
+        .case(Case::new(
+            "FMU C API: fmi2SetBoolean + fmi2DoStep + fmi2GetReal(theta)",
+            fmu_theta_only,
+        ))
+        .case(Case::new(
+            "Simulation landing on every 1 ms point (no look-ahead, for comparison)",
+            || stepped(false),
+        )),
+    );
     reg.add(
         Group::new(
             "fmu overhead (cylinder case 1, 1 ms communication steps, 30 s)",
@@ -58,6 +98,97 @@ pub fn register(reg: &mut Registry) {
         ))
         .case(Case::new("FMI get/set only (no fmi2DoStep)", get_set_only)),
     );
+}
+
+/// Right-hand-side evaluations of the free run (deterministic: computed once).
+fn free_rhs() -> anyhow::Result<f64> {
+    thread_local!(static RHS: std::cell::OnceCell<f64> = const { std::cell::OnceCell::new() });
+    if let Some(v) = RHS.with(|c| c.get().copied()) {
+        return Ok(v);
+    }
+    let v = run_free()?.counters().rhs_evals as f64;
+    RHS.with(|c| {
+        c.get_or_init(|| v);
+    });
+    Ok(v)
+}
+
+/// Case 1 in three calls.
+fn run_free() -> anyhow::Result<trrex_models::cylinder::Simulation> {
+    let p = params::Params::defaults();
+    let mut sim = physics::build(&p, [0.0; 4], false).map_err(anyhow::Error::msg)?;
+    sim.advance_to(ACTUATION.0)?;
+    sim.set_actuate(true);
+    sim.advance_to(ACTUATION.1)?;
+    sim.set_actuate(false);
+    sim.advance_to(STEPS as f64 * H)?;
+    Ok(sim)
+}
+
+fn work(rhs: f64, theta_end: f64) -> anyhow::Result<Extra> {
+    Ok(Extra::new()
+        .with("rhs", rhs)
+        .with(
+            "rhs/free (target <= 1.5)",
+            (rhs / free_rhs()? * 1e3).round() / 1e3,
+        )
+        .with("theta_end", (theta_end * 1e6).round() / 1e6))
+}
+
+fn free_run() -> anyhow::Result<Extra> {
+    let sim = run_free()?;
+    work(sim.counters().rhs_evals as f64, sim.outputs().theta)
+}
+
+/// Case 1 in 1 ms calls, `actuate` set at every step (to the value it has, but at 5 s and 25 s),
+/// θ read after each.
+fn stepped(look_ahead: bool) -> anyhow::Result<Extra> {
+    let p = params::Params::defaults();
+    let mut sim = physics::build(&p, [0.0; 4], false).map_err(anyhow::Error::msg)?;
+    sim.set_look_ahead(look_ahead);
+    let mut o = trrex_models::cylinder::Outputs::default();
+    let mut t = 0.0;
+    let mut sum = 0.0;
+    for _ in 0..STEPS {
+        physics::set_actuate(&mut sim, actuating(t));
+        sim.advance_to(t + H)?;
+        t += H;
+        physics::fill_outputs(&sim, trrex_models::cylinder::Parts::MOTION, &mut o);
+        sum += std::hint::black_box(o.theta);
+    }
+    std::hint::black_box(sum);
+    work(sim.counters().rhs_evals as f64, o.theta)
+}
+
+/// The FMU through its C API, recording θ only.
+fn fmu_theta_only() -> anyhow::Result<Extra> {
+    let c = instance()?;
+    let mut theta = 0.0;
+    let mut t = 0.0;
+    let mut result = Ok(());
+    for _ in 0..STEPS {
+        let act = if actuating(t) { FMI2_TRUE } else { FMI2_FALSE };
+        // SAFETY: `c` is live until freed below; the pointers are to locals.
+        let ok = unsafe {
+            fmi2SetBoolean(c, &vr::ACTUATE, 1, &act) == Fmi2Status::OK
+                && fmi2DoStep(c, t, H, FMI2_TRUE) == Fmi2Status::OK
+                && fmi2GetReal(c, &vr::THETA, 1, &mut theta) == Fmi2Status::OK
+        };
+        if !ok {
+            result = Err(anyhow::anyhow!("an FMI call failed at t = {t} s"));
+            break;
+        }
+        t += H;
+        std::hint::black_box(theta);
+    }
+    let mut evals = 0;
+    // SAFETY: `c` is live; freed exactly once.
+    unsafe {
+        fmi2GetInteger(c, &vr::RHS_EVALUATIONS, 1, &mut evals);
+        fmi2FreeInstance(c);
+    }
+    result?;
+    work(f64::from(evals), theta)
 }
 
 fn actuating(t: f64) -> bool {

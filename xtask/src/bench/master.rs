@@ -13,10 +13,11 @@
 //! Each tool is also run for a single step; the difference of the two wall times divided by
 //! N − 1 is its cost per step without process start-up (Python imports, FMU extraction). The
 //! **overhead** of a tool is that per-step cost minus the baseline's: everything it does
-//! besides calling the FMU. The target is FMPy's overhead ≥ 20 × trrex's.
+//! besides calling the FMU. Targets: FMPy's overhead ≥ 50 × trrex's, and trrex's cost per step
+//! ≤ 20 × the bare C loop's.
 //!
 //! The rhai callback cost is `trrex run` with a small `on_step` (one `sim.get`, one
-//! `sim.set`) minus `trrex simulate` on the same FMU and steps (target < 2 µs per step), the
+//! `sim.set`) minus `trrex simulate` on the same FMU and steps (target < 1 µs per step), the
 //! median over the rounds of the group (each round's value is the difference of that round's
 //! two per-step costs).
 //!
@@ -162,14 +163,18 @@ impl Shared {
                 let mut rounds = self.callbacks.borrow_mut();
                 rounds.push(ns - latest[Tool::TrrexSimulate as usize]);
                 let callback = median(&rounds);
-                extra = extra.with("rhai callback us (target < 2)", round3(callback / 1e3));
+                extra = extra.with("rhai callback us (target < 1)", round3(callback / 1e3));
             }
             Tool::Fmpy => {
                 let trrex = (latest[Tool::TrrexSimulate as usize] - base).max(1.0);
                 let ratio = (ns - base) / trrex;
-                extra = extra.with("overhead fmpy/trrex (target >= 20)", round1(ratio));
+                extra = extra.with("overhead fmpy/trrex (target >= 50)", round1(ratio));
             }
-            Tool::Baseline | Tool::TrrexSimulate => {}
+            Tool::TrrexSimulate => {
+                let ratio = ns / base.max(1e-3);
+                extra = extra.with("per step trrex/bare C (target <= 20)", round1(ratio));
+            }
+            Tool::Baseline => {}
         }
         Ok(extra)
     }

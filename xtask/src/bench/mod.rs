@@ -30,6 +30,7 @@ mod fmu;
 mod lunar;
 mod master;
 mod models;
+mod process;
 mod sweep;
 mod tracked;
 
@@ -86,6 +87,7 @@ pub fn registry() -> Registry {
     models::register(&mut reg);
     master::register(&mut reg);
     fmu::register(&mut reg);
+    process::register(&mut reg);
     lunar::register(&mut reg);
     sweep::register(&mut reg);
     tracked::register(&mut reg);
