@@ -135,6 +135,10 @@ pub struct RunArgs {
     /// loggingOn, every log category on).
     #[arg(long, visible_alias = "fmi-logging")]
     pub verbose: bool,
+    /// Redo a step an FMU discards in halves, after rolling every FMU back (needs
+    /// canGetAndSetFMUstate; every FMU's state is then saved before every step).
+    #[arg(long)]
+    pub retry_discarded: bool,
 }
 
 /// Runs the CLI on the process arguments; returns the exit code.
@@ -228,6 +232,7 @@ fn simulate(fmu_path: &Path, script: Option<&Path>, run: &RunArgs) -> Result<i32
     }
     let options = MasterOptions {
         verbose: run.verbose,
+        retry_discarded: run.retry_discarded,
         ..MasterOptions::default()
     };
     let mut master = Master::new(fmus, exp, options)?;

@@ -117,6 +117,53 @@ fn simulate_writes_csv_and_plot_with_defaults_from_the_default_experiment() {
 }
 
 #[test]
+fn states_are_saved_before_each_step_only_when_discarded_steps_are_retried() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = integrator_fmu(dir.path());
+    let f = fmu.to_str().unwrap();
+    let saves = |extra: &[&str]| {
+        let mut args = vec![
+            "simulate",
+            f,
+            "--stop-time",
+            "1",
+            "--step",
+            "0.1",
+            "--verbose",
+        ];
+        args.extend_from_slice(extra);
+        let out = trrex(&args, dir.path());
+        assert!(out.status.success(), "{}", text(&out.stderr));
+        text(&out.stderr).matches("fmi2GetFMUstate").count()
+    };
+    assert_eq!(saves(&[]), 0, "a state saved though no retry was asked for");
+    assert_eq!(
+        saves(&["--retry-discarded"]),
+        10,
+        "one save before each step"
+    );
+    // And the retry itself, from the command line: 0.1 s steps redone as 0.05 s halves.
+    let out = trrex(
+        &[
+            "simulate",
+            f,
+            "--stop-time",
+            "1",
+            "--step",
+            "0.1",
+            "--param",
+            "max_step=0.06",
+            "--retry-discarded",
+        ],
+        dir.path(),
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let csv = std::fs::read_to_string(dir.path().join("integrator_out.csv")).unwrap();
+    let last: Vec<&str> = csv.lines().last().unwrap().split(',').collect();
+    assert_eq!((last[0], last[2]), ("1", "20"), "{csv}");
+}
+
+#[test]
 fn two_instances_from_the_command_line() {
     let dir = tempfile::tempdir().unwrap();
     let fmu = integrator_fmu(dir.path());

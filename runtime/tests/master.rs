@@ -168,7 +168,12 @@ fn connections_and_values_are_checked() {
 #[test]
 fn discarded_steps_are_rolled_back_and_halved() {
     let f = fixture();
-    let mut m = master(&f.fmu, &["a"], 1.0, 0.1);
+    let opts = MasterOptions {
+        retry_discarded: true,
+        ..MasterOptions::default()
+    };
+    let fmus = vec![("a".to_string(), f.fmu.clone())];
+    let mut m = Master::new(fmus, experiment(1.0, 0.1), opts).unwrap();
     m.set_value("u", "1").unwrap();
     m.set_value("max_step", "0.03").unwrap();
     let (r, rec) = run(&mut m, None);
@@ -186,6 +191,7 @@ fn discard_beyond_the_halving_limit_stops_with_a_clear_error() {
     let f = fixture();
     let fmus = vec![("a".to_string(), f.fmu.clone())];
     let opts = MasterOptions {
+        retry_discarded: true,
         max_halvings: 2,
         verbose: false,
     };
@@ -199,6 +205,21 @@ fn discard_beyond_the_halving_limit_stops_with_a_clear_error() {
     );
     assert!(e.contains("step too large"), "FMU log missing: {e}");
     assert_eq!(rec.time, [0.0]);
+}
+
+#[test]
+fn without_retries_a_discard_stops_the_run_and_says_how_to_retry() {
+    let f = fixture();
+    let mut m = master(&f.fmu, &["a"], 1.0, 0.1);
+    m.set_value("u", "1").unwrap();
+    m.set_value("max_step", "0.03").unwrap();
+    let (r, rec) = run(&mut m, None);
+    let e = r.unwrap_err().to_string();
+    assert!(
+        e.contains("discarded by 'a'") && e.contains("--retry-discarded"),
+        "{e}"
+    );
+    assert_eq!(rec.time, [0.0], "no step was redone");
 }
 
 /// Sets max_step small at t = 0.5 on an FMU that cannot roll back.

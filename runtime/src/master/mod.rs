@@ -44,7 +44,15 @@ pub use time::Experiment;
 /// Options of the master algorithm.
 #[derive(Clone, Copy, Debug)]
 pub struct MasterOptions {
-    /// How many times a discarded step may be halved before the run stops.
+    /// Roll every FMU back and redo a discarded step in halves. Off by default: it needs every
+    /// FMU's state saved (`fmi2GetFMUstate`) before every step, which for an FMU holding a
+    /// whole model costs a copy of it per step, whether or not a step is ever discarded. With
+    /// it off, a Discard stops the run with an error that says how to turn it on, and the
+    /// FMUs are told with `noSetFMUStatePriorToCurrentPoint` that no earlier state will be
+    /// asked back.
+    pub retry_discarded: bool,
+    /// How many times a discarded step may be halved before the run stops (with
+    /// [`MasterOptions::retry_discarded`]).
     pub max_halvings: u32,
     /// Print the FMUs' `fmi2OK` log messages and a trace of the FMI calls too (and
     /// instantiate with `loggingOn`).
@@ -54,6 +62,7 @@ pub struct MasterOptions {
 impl Default for MasterOptions {
     fn default() -> Self {
         Self {
+            retry_discarded: false,
             max_halvings: 8,
             verbose: false,
         }
@@ -108,10 +117,15 @@ impl Slot {
 /// # Algorithm
 /// At communication point t_k = t0 + k·h (t_n = stop time exactly): the supervisor runs, the
 /// connected outputs are copied to their inputs, then every FMU steps from t_k to t_{k+1} with
-/// the inputs held (Jacobi: all FMUs see the outputs of t_k). If any FMU discards and all of
-/// them can get and set their state, all are rolled back to t_k and the interval is redone as
-/// two halves (inputs still held), recursively up to [`MasterOptions::max_halvings`] times;
-/// otherwise the run stops with an error after the rows already written.
+/// the inputs held (Jacobi: all FMUs see the outputs of t_k). If any FMU discards, the run
+/// asked for retries ([`MasterOptions::retry_discarded`]) and all FMUs can get and set their
+/// state, all are rolled back to t_k and the interval is redone as two halves (inputs still
+/// held), recursively up to [`MasterOptions::max_halvings`] times; otherwise the run stops
+/// with an error after the rows already written.
+///
+/// States are saved before a step only when a Discard can then be retried: saving costs a
+/// copy of each FMU's state at every step (for an FMU written in Rust, a clone of its whole
+/// model), paid whether or not a step is ever discarded.
 pub struct Master {
     /// The FMU instances, in the order given to [`Master::new`].
     slots: Vec<Slot>,

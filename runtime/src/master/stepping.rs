@@ -62,7 +62,7 @@ impl Master {
             None => None,
         };
         let n = self.experiment.step_count();
-        let rollback = self.can_roll_back();
+        let rollback = self.rollback();
         while stopped.is_none() && self.k < n {
             if self.interrupt.load(Ordering::Relaxed) {
                 stopped = Some("interrupted".into());
@@ -134,6 +134,12 @@ impl Master {
             .all(|s| s.instance.can_get_and_set_state())
     }
 
+    /// Whether states are saved before each step, so a Discard can be rolled back: only when
+    /// the run asked for retries and every FMU can get and set its state.
+    pub(super) fn rollback(&self) -> bool {
+        self.options.retry_discarded && self.can_roll_back()
+    }
+
     pub(super) fn save_all(&mut self) -> Result<(), MasterError> {
         for s in &mut self.slots {
             s.instance.save_state()?;
@@ -157,7 +163,7 @@ impl Master {
         depth: u32,
         rollback: bool,
     ) -> Result<Option<String>, MasterError> {
-        let Some((idx, outcome)) = self.step_all(t0, t1 - t0)? else {
+        let Some((idx, outcome)) = self.step_all(t0, t1 - t0, rollback)? else {
             return Ok(None);
         };
         let name = self.slots[idx].name.clone();
@@ -185,13 +191,16 @@ impl Master {
             format!(": {why}{log}")
         };
         if !rollback {
+            let why = if !self.can_roll_back() {
+                "the step cannot be retried because not every FMU can get and set its state"
+            } else {
+                "steps are not retried unless asked for (--retry-discarded: states are then \
+                 saved before every step, and a discarded step is redone in halves)"
+            };
             return Err(MasterError::StepDiscarded {
                 time: t0,
                 instance: name,
-                detail: detail(
-                    "the step cannot be retried because not every FMU can get and set its state"
-                        .into(),
-                ),
+                detail: detail(why.into()),
             });
         }
         if depth >= self.options.max_halvings {
@@ -214,13 +223,15 @@ impl Master {
         self.advance(mid, t1, depth + 1, rollback)
     }
 
-    /// `fmi2DoStep` on every FMU; the first one that discarded, if any.
+    /// `fmi2DoStep` on every FMU (`noSetFMUStatePriorToCurrentPoint` unless a state saved
+    /// before may be restored); the first one that discarded, if any.
     pub(super) fn step_all(
         &mut self,
         t: f64,
         h: f64,
+        rollback: bool,
     ) -> Result<Option<(usize, StepOutcome)>, MasterError> {
-        let no_set_prior = !self.can_roll_back();
+        let no_set_prior = !rollback;
         let mut discarded = None;
         for (i, s) in self.slots.iter_mut().enumerate() {
             let outcome = s.instance.do_step(t, h, no_set_prior)?;
