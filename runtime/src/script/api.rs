@@ -6,8 +6,8 @@
 //!
 //! Variable names are resolved once into handles. A name written as a literal in the script
 //! (`sim.get("theta")`) reaches `get` as the same shared string at every call, so its handle is
-//! found by the string's identity in a small direct-mapped table ([`Recent`]): one pointer
-//! comparison, no hashing of the name, no map lookup. Names built at run time (`leg[${j}].cmd`)
+//! found by the string's identity in a small table ([`Recent`]): a few pointer comparisons,
+//! no hashing of the name, no map lookup. Names built at run time (`leg[${j}].cmd`)
 //! are new strings each time and go through the name map, hashed with FNV-1a ([`NameHasher`]):
 //! names are a few bytes, so SipHash's setup (and its resistance to crafted keys, pointless for
 //! names from one's own script) would cost several times the lookup itself.
@@ -57,26 +57,29 @@ impl Hasher for NameHasher {
 /// Entries of [`Recent`].
 const RECENT: usize = 32;
 
-/// Handles by name-string identity, direct mapped on the string's address. An entry keeps its
-/// string alive, so an address in the table is never reused by another string while it is
-/// there: equal identity means the same immutable text.
+/// Handles by name-string identity: the last [`RECENT`] name strings seen, searched by address
+/// (a few pointer comparisons), replaced in turn. Up to [`RECENT`] literal names in a script
+/// are all found here after their first use, wherever the strings happen to be allocated. An
+/// entry keeps its string alive, so an address in the table is never reused by another string
+/// while it is there: equal identity means the same immutable text.
 #[derive(Default)]
-struct Recent([Option<(ImmutableString, VarRef)>; RECENT]);
+struct Recent {
+    entries: [Option<(ImmutableString, VarRef)>; RECENT],
+    /// The entry the next new name replaces.
+    next: usize,
+}
 
 impl Recent {
-    fn slot(name: &ImmutableString) -> usize {
-        (name.as_str().as_ptr() as usize >> 4) % RECENT
-    }
-
     fn get(&self, name: &ImmutableString) -> Option<VarRef> {
-        match &self.0[Self::slot(name)] {
+        self.entries.iter().find_map(|e| match e {
             Some((known, v)) if known.ptr_eq(name) => Some(*v),
             _ => None,
-        }
+        })
     }
 
     fn put(&mut self, name: &ImmutableString, v: VarRef) {
-        self.0[Self::slot(name)] = Some((name.clone(), v));
+        self.entries[self.next] = Some((name.clone(), v));
+        self.next = (self.next + 1) % RECENT;
     }
 }
 

@@ -95,11 +95,9 @@ impl Watchdog {
 
     /// Starts the clock for one callback. Reading the clock costs about a fifth of a small
     /// callback, so when callbacks come fast the clock is read only about once a millisecond
-    /// ([`ClockThrottle`]); the callbacks in between keep the deadline of the last read. A
-    /// callback is stopped only by a deadline set for itself: when a deadline inherited from an
-    /// earlier callback has passed, [`Watchdog::expired`] gives the running one its own full
-    /// budget from that moment instead (so its budget is never short; it may be long by the
-    /// time to its first check, 1024 operations).
+    /// ([`ClockThrottle`]). A callback is stopped only by a deadline set for itself: a callback armed without a clock
+    /// read gets its own full budget at its first check, [`Watchdog::expired`] (so its budget is
+    /// never short; it may be long by the time to that check, 1024 operations).
     pub fn arm(&self) {
         self.armed.set(self.armed.get().wrapping_add(1));
         if !self.clock.borrow_mut().due() {
@@ -115,18 +113,15 @@ impl Watchdog {
         self.deadline_of.set(self.armed.get());
     }
 
-    /// The running callback is past its deadline (read every [`CLOCK_EVERY`] operations).
+    /// The running callback is past its deadline (read every [`CLOCK_EVERY`] operations). A
+    /// callback armed without a clock read takes its own full budget at its first check.
     fn expired(&self) -> bool {
         let now = self.epoch.elapsed();
-        if now.as_nanos() as u64 <= self.deadline_ns.get() {
-            return false;
-        }
         if self.deadline_of.get() != self.armed.get() {
-            // The deadline was an earlier callback's (this one was armed without a clock read).
             self.set_deadline(now);
             return false;
         }
-        true
+        now.as_nanos() as u64 > self.deadline_ns.get()
     }
 }
 
