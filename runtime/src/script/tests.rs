@@ -294,8 +294,9 @@ fn literal_names_are_found_by_identity_and_built_names_by_the_map() {
     let mut m = mission(r#"fn on_step(sim) { sim.set("omega", sim.get("theta") + 1.0); }"#);
     run(&mut m, &mut MockSim::new(), 100).unwrap();
     assert_eq!(m.handle.lock().name_lookups, 2);
-    // A name built at run time is a new string every time: the map answers.
-    let mut m = mission(r#"fn on_step(sim) { let a = sim.get("the" + "ta"); }"#);
+    // A name built at run time is a new string every time: the map answers. (Not
+    // `"the" + "ta"`: the optimizer folds that into one literal.)
+    let mut m = mission(r#"fn on_step(sim) { let n = "the"; n += "ta"; let a = sim.get(n); }"#);
     run(&mut m, &mut MockSim::new(), 100).unwrap();
     assert_eq!(m.handle.lock().name_lookups, 100);
 }
