@@ -131,16 +131,33 @@ pub fn push_real(out: &mut Vec<u8>, x: f64) {
         // Most recorded values are short decimals (times k·h, integers, set points): the
         // fewest decimals d for which round(x·10^d)/10^d reads back as x give the shortest
         // text, at a fraction of the cost of the general algorithm.
-        let mut scale = 1.0;
-        for d in 0..=MAX_SHORT_DECIMALS {
-            // (a·10^d + 0.5) truncated: the nearest integer, without libm's `round` (a
-            // function call on baseline x86-64); the check below catches any miss.
-            let m = (a * scale + 0.5) as i64 as f64;
-            if m < 9_007_199_254_740_992.0 && m / scale == a {
-                push_decimal(out, x.is_sign_negative(), m as u64, d);
+        if a < ONE_CHECK_BELOW {
+            // Below 2^26 two numbers of MAX_SHORT_DECIMALS decimals are never the same f64
+            // (1e-8 > its spacing there), so one check at the most decimals decides: if x is a
+            // short decimal at all, it is m·1e-8, and its fewest decimals are m's trailing
+            // zeros struck off. A value that is not (most results of an integration) goes
+            // straight to ryu. (a·1e8 + 0.5) truncated is the nearest integer without libm's
+            // `round`; the check catches any miss.
+            let m = (a * SCALE + 0.5) as u64;
+            if m as f64 / SCALE == a {
+                let (mut m, mut d) = (m, MAX_SHORT_DECIMALS);
+                while d > 0 && m % 10 == 0 {
+                    m /= 10;
+                    d -= 1;
+                }
+                push_decimal(out, x.is_sign_negative(), m, d);
                 return;
             }
-            scale *= 10.0;
+        } else {
+            let mut scale = 1.0;
+            for d in 0..=MAX_SHORT_DECIMALS {
+                let m = (a * scale + 0.5) as i64 as f64;
+                if m < 9_007_199_254_740_992.0 && m / scale == a {
+                    push_decimal(out, x.is_sign_negative(), m as u64, d);
+                    return;
+                }
+                scale *= 10.0;
+            }
         }
     }
     // ryu's layout is the one described above, except that it writes integers as `1.0`.
@@ -151,6 +168,10 @@ pub fn push_real(out: &mut Vec<u8>, x: f64) {
 
 /// Decimals tried by the short-decimal path of [`push_real`] before it falls back on ryu.
 const MAX_SHORT_DECIMALS: usize = 8;
+/// 10^[`MAX_SHORT_DECIMALS`].
+const SCALE: f64 = 1e8;
+/// Below this (2^26) one check at [`MAX_SHORT_DECIMALS`] decimals finds the short decimals.
+const ONE_CHECK_BELOW: f64 = 67_108_864.0;
 
 /// `±m·10^-d` in positional notation (`m` has no trailing zero when `d > 0`): the digits are
 /// written backwards into a small array, then appended at once.
