@@ -450,7 +450,7 @@ mod tests {
                 assert!(x.is_finite(), "`{}` = {x} at step {k}", v.name);
             }
             let raw = m.outputs(var("F_N")).unwrap();
-            if !(raw.f_n > 0.0) {
+            if raw.f_n.is_nan() || raw.f_n <= 0.0 {
                 contactless += 1;
                 assert_eq!(m.get_real(var("slip_ratio")).unwrap(), 0.0, "step {k}");
                 for (n, x) in [("F_N", raw.f_n), ("F_fr", raw.f_fr)] {
