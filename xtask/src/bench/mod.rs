@@ -31,6 +31,7 @@ mod lunar;
 mod master;
 mod models;
 mod process;
+mod realtime;
 mod sweep;
 mod tracked;
 
@@ -52,6 +53,10 @@ pub struct Args {
     /// Fail (exit code 1) when a case misses its target time.
     #[arg(long)]
     pub check: bool,
+    /// Run the timed rounds at real-time priority (SCHED_FIFO; root or CAP_SYS_NICE), so other
+    /// work on a shared machine cannot take the cores from the measurement (see realtime.rs).
+    #[arg(long)]
+    pub realtime: bool,
     /// Measure in this process (used by the release re-run; implied in a release build).
     #[arg(long, hide = true)]
     pub inner: bool,
@@ -63,9 +68,19 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         return rerun_in_release(args);
     }
     anyhow::ensure!(args.runs >= 1, "--runs must be at least 1");
+    if args.realtime {
+        // Fail before anything is measured when the priority is not allowed here.
+        drop(realtime::Realtime::enter()?);
+    }
     let mut reg = registry();
     let report = reg.run(args)?;
     print!("{report}");
+    if args.realtime {
+        println!(
+            "timed rounds at SCHED_FIFO priority {} (--realtime); warm-up at normal priority",
+            realtime::PRIORITY
+        );
+    }
     if let Some(path) = &args.csv {
         std::fs::write(path, report.csv())
             .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
@@ -118,6 +133,9 @@ fn rerun_in_release(args: &Args) -> anyhow::Result<()> {
     }
     if args.check {
         cmd.arg("--check");
+    }
+    if args.realtime {
+        cmd.arg("--realtime");
     }
     crate::workspace::run(&mut cmd)
 }
@@ -222,7 +240,7 @@ impl Registry {
                 group.cases.retain(|c| whole || hit(&c.name));
             }
             eprintln!("bench: {} ({} rounds)", group.title, args.runs);
-            match measure(group, args.runs) {
+            match measure(group, args.runs, args.realtime) {
                 Ok(rows) => report.rows.extend(rows),
                 Err(e) => {
                     let name = group.baseline.name.clone();
@@ -268,7 +286,7 @@ fn warm_up(case: &mut Case) -> anyhow::Result<Samples> {
 
 /// Interleaved rounds of the baseline and every case of a group. A failing case becomes a failed
 /// row and leaves the others running; a failing baseline fails the group.
-fn measure(group: &mut Group, runs: usize) -> anyhow::Result<Vec<Row>> {
+fn measure(group: &mut Group, runs: usize, realtime: bool) -> anyhow::Result<Vec<Row>> {
     let mut base = warm_up(&mut group.baseline)?;
     let mut cases: Vec<(&mut Case, anyhow::Result<Samples>)> = group
         .cases
@@ -278,6 +296,8 @@ fn measure(group: &mut Group, runs: usize) -> anyhow::Result<Vec<Row>> {
             (c, s)
         })
         .collect();
+    // Only the timed rounds: the warm-up above may build and package FMUs.
+    let _priority = realtime.then(realtime::Realtime::enter).transpose()?;
     for _ in 0..runs {
         let (t, _) = sample(&mut group.baseline, base.iters)?;
         base.times.push(t);
@@ -612,6 +632,7 @@ mod tests {
             csv: None,
             check: false,
             inner: true,
+            realtime: false,
         };
         let report = reg.run(&args).unwrap();
         assert_eq!(report.rows.len(), 2);
@@ -643,6 +664,7 @@ mod tests {
             csv: None,
             check: false,
             inner: true,
+            realtime: false,
         };
         let report = reg.run(&args).unwrap();
         assert_eq!(report.failures(), vec!["broken", "broken base"]);
