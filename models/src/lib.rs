@@ -28,6 +28,7 @@ pub mod joint;
 pub mod lunar;
 pub mod multibody;
 pub mod params;
+pub mod rover;
 pub mod sphere;
 pub mod terrain;
 pub mod tether;
