@@ -17,6 +17,7 @@ pub mod mode;
 pub mod model;
 pub mod params;
 pub mod rolling;
+pub mod roving;
 pub mod tethered;
 pub mod variables;
 

@@ -3,11 +3,12 @@
 //! `trrex.fmu` holds every locomotion mode of the rover; the Integer output `mode` says which one
 //! runs (SPEC "Rover FMU interface"): 1 roving, 2 transforming, 3 rolling, 4 tethered. Each mode
 //! is one variant of [`ModeState`], owning the simulation of that mode and answering the same
-//! questions (advance, inputs, the outputs common to every mode). Rolling (3) and tethered (4)
-//! exist, with the transitions 3 → 4 (split) and 4 → 3 (close after re-docking), each honoured
-//! only when the rover can make it ([`Rolling::why_not_split`],
-//! [`Tethered::why_not_close`]); roving and transforming are added later without renaming
-//! anything.
+//! questions (advance, inputs, the outputs common to every mode). Roving (1), rolling (3) and
+//! tethered (4) exist, with the transitions 3 → 4 (split) and 4 → 3 (close after re-docking),
+//! each honoured only when the rover can make it ([`Rolling::why_not_split`],
+//! [`Tethered::why_not_close`]). A run starts rolling or roving (the parameter
+//! `initial_mode`); transforming (2) is not built yet, so every request to or from roving is
+//! refused saying so, and the roving rover stays roving.
 //!
 //! # Mode requests
 //!
@@ -20,6 +21,7 @@
 
 use crate::params::Params;
 use crate::rolling::Rolling;
+use crate::roving::Roving;
 use crate::tethered::{self, Tethered};
 use serde::{Deserialize, Serialize};
 
@@ -108,6 +110,10 @@ pub struct RoverOutputs {
     pub docked: bool,
     /// Distance the anchor point has dragged (m).
     pub anchor_drag: f64,
+    /// Normal load of each wheel (N; 0 unless roving).
+    pub wheel_load: [f64; 6],
+    /// Hip yaw and pitch reached (rad; 0 unless roving).
+    pub hip: [f64; 2],
 }
 
 /// What a mode switch needs besides the running mode: the parameters and the inputs as set.
@@ -139,6 +145,8 @@ pub enum StepFailure {
 /// The running mode with its simulation.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub enum ModeState {
+    /// Six wheels on legs.
+    Roving(Box<Roving>),
     /// The spherical rover rolling.
     Rolling(Box<Rolling>),
     /// The two halves apart on the tether (or re-docked, not yet closed).
@@ -149,6 +157,7 @@ impl ModeState {
     /// Which mode runs.
     pub fn mode(&self) -> Mode {
         match self {
+            ModeState::Roving(_) => Mode::Roving,
             ModeState::Rolling(_) => Mode::Rolling,
             ModeState::Tethered(_) => Mode::Tethered,
         }
@@ -157,6 +166,7 @@ impl ModeState {
     /// Model time (s, 0 at the experiment start).
     pub fn time(&self) -> f64 {
         match self {
+            ModeState::Roving(v) => v.time(),
             ModeState::Rolling(r) => r.time(),
             ModeState::Tethered(h) => h.time(),
         }
@@ -165,6 +175,7 @@ impl ModeState {
     /// Integrates exactly to `t` (s, model clock).
     pub fn advance(&mut self, t: f64) -> Result<(), StepFailure> {
         match self {
+            ModeState::Roving(v) => v.advance(t),
             ModeState::Rolling(r) => r.advance(t),
             ModeState::Tethered(h) => h.advance(t),
         }
@@ -174,7 +185,7 @@ impl ModeState {
     pub fn set_leg_command(&mut self, j: usize, cmd: f64) -> Result<(), String> {
         match self {
             ModeState::Rolling(r) => r.set_leg_command(j, cmd),
-            ModeState::Tethered(_) => Ok(()),
+            ModeState::Roving(_) | ModeState::Tethered(_) => Ok(()),
         }
     }
 
@@ -182,7 +193,7 @@ impl ModeState {
     pub fn set_steer(&mut self, side: i32) {
         match self {
             ModeState::Rolling(r) => r.set_steer(side),
-            ModeState::Tethered(_) => {}
+            ModeState::Roving(_) | ModeState::Tethered(_) => {}
         }
     }
 
@@ -190,13 +201,14 @@ impl ModeState {
     pub fn set_actuate(&mut self, on: bool) {
         match self {
             ModeState::Rolling(r) => r.set_actuate(on),
-            ModeState::Tethered(_) => {}
+            ModeState::Roving(_) | ModeState::Tethered(_) => {}
         }
     }
 
     /// The outputs common to every mode.
     pub fn outputs(&self) -> RoverOutputs {
         match self {
+            ModeState::Roving(v) => v.outputs(),
             ModeState::Rolling(r) => r.outputs(),
             ModeState::Tethered(h) => h.outputs(),
         }
@@ -205,6 +217,7 @@ impl ModeState {
     /// Right-hand-side evaluations so far.
     pub fn rhs_evaluations(&self) -> u64 {
         match self {
+            ModeState::Roving(v) => v.rhs_evaluations(),
             ModeState::Rolling(r) => r.rhs_evaluations(),
             ModeState::Tethered(h) => h.rhs_evaluations(),
         }
@@ -214,7 +227,7 @@ impl ModeState {
     pub fn latched_events(&self) -> Vec<(&'static str, f64)> {
         match self {
             ModeState::Rolling(r) => r.latched_events(),
-            ModeState::Tethered(_) => Vec::new(),
+            ModeState::Roving(_) | ModeState::Tethered(_) => Vec::new(),
         }
     }
 

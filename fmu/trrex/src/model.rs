@@ -4,7 +4,8 @@
 //! simulation is built from the effective parameters at `fmi2EnterInitializationMode` (so
 //! outputs can be read in Initialization Mode) and again at `fmi2ExitInitializationMode`
 //! (exact parameters may still change in between). From then on inputs go straight to the
-//! running mode and `fmi2DoStep` is its `advance(t + h)`. The rover starts rolling (mode 3);
+//! running mode and `fmi2DoStep` is its `advance(t + h)`. The rover starts in the mode of
+//! `initial_mode`: 3 rolling (the default, so the case studies reproduce unchanged) or 1 roving;
 //! a change of `mode_request` is acted on where it is set ([`crate::mode`]): a refusal keeps
 //! the mode, counts in `mode_refusals` and is logged under `logEvents` after the next step.
 //!
@@ -14,11 +15,13 @@
 use crate::mode::{Inputs, ModeState, RoverOutputs, StepFailure};
 use crate::params::{Override, ParamLayers};
 use crate::rolling::Rolling;
+use crate::roving::Roving;
 use crate::variables::{self, vr};
 use serde::{Deserialize, Serialize};
 use std::cell::Cell;
 use std::path::{Path, PathBuf};
 use trrex_fmi2::{DefaultExperiment, FmuModel, ModelInfo, StepOutcome, Variable};
+use trrex_models::rover::Commands;
 
 /// The exported model.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -33,6 +36,8 @@ pub struct TrrexFmu {
     /// Tethered-mode inputs as set (m/s; anchor on).
     winch_speed: f64,
     anchor: bool,
+    /// Roving-mode inputs as set.
+    roving: Commands,
     state: Option<ModeState>,
     /// Experiment start time, s: the model clock starts at 0 there.
     start_time: f64,
@@ -83,14 +88,18 @@ impl TrrexFmu {
 
     fn rebuild(&mut self) -> Result<(), String> {
         self.cache.set(None);
-        match Rolling::build(
-            self.params.effective(),
-            self.leg_cmd,
-            self.actuate,
-            self.steer,
-        ) {
-            Ok(r) => {
-                self.state = Some(ModeState::Rolling(Box::new(r)));
+        let p = self.params.effective();
+        let built = match p.initial_mode {
+            3 => Rolling::build(p, self.leg_cmd, self.actuate, self.steer)
+                .map(|r| ModeState::Rolling(Box::new(r))),
+            1 => Roving::build(p, self.roving).map(|r| ModeState::Roving(Box::new(r))),
+            n => Err(format!(
+                "`initial_mode` must be 1 (roving) or 3 (rolling), got {n}: a run cannot start transforming (2) or tethered (4)"
+            )),
+        };
+        match built {
+            Ok(state) => {
+                self.state = Some(state);
                 self.build_error = None;
                 Ok(())
             }
@@ -99,6 +108,14 @@ impl TrrexFmu {
                 self.build_error = Some(e.clone());
                 Err(e)
             }
+        }
+    }
+
+    /// Sends the roving inputs to a roving rover.
+    fn push_roving(&mut self) {
+        if let Some(ModeState::Roving(r)) = &mut self.state {
+            self.cache.set(None);
+            r.set_commands(self.roving);
         }
     }
 
@@ -159,6 +176,7 @@ impl FmuModel for TrrexFmu {
             steer: 0,
             winch_speed: 0.0,
             anchor: false,
+            roving: Commands::default(),
             state: None,
             start_time: 0.0,
             build_error: None,
@@ -184,7 +202,17 @@ impl FmuModel for TrrexFmu {
         if var.vr == vr::WINCH_SPEED {
             return Ok(self.winch_speed);
         }
+        match var.vr {
+            vr::DRIVE_SPEED => return Ok(self.roving.drive_speed),
+            vr::CRAB_ANGLE => return Ok(self.roving.crab_angle),
+            vr::HIP_YAW => return Ok(self.roving.hip_yaw),
+            vr::HIP_PITCH => return Ok(self.roving.hip_pitch),
+            _ => {}
+        }
         let o = self.outputs(var)?;
+        if (vr::WHEEL_LOAD..vr::WHEEL_LOAD + 6).contains(&var.vr) {
+            return Ok(o.wheel_load[(var.vr - vr::WHEEL_LOAD) as usize]);
+        }
         if (vr::HALF..vr::HALF + 6).contains(&var.vr) {
             let k = (var.vr - vr::HALF) as usize;
             return Ok(o.half[k / 3][k % 3]);
@@ -221,6 +249,8 @@ impl FmuModel for TrrexFmu {
             vr::TETHER_LENGTH => o.tether_length,
             vr::TETHER_SEPARATION => o.tether_separation,
             vr::ANCHOR_DRAG => o.anchor_drag,
+            vr::HIP_YAW_MEASURED => o.hip[0],
+            vr::HIP_PITCH_MEASURED => o.hip[1],
             _ => return Err(format!("`{}` is not a Real of trrex", var.name)),
         })
     }
@@ -242,6 +272,21 @@ impl FmuModel for TrrexFmu {
             self.winch_speed = value;
             return Ok(());
         }
+        let slot = match var.vr {
+            vr::DRIVE_SPEED => Some(&mut self.roving.drive_speed),
+            vr::CRAB_ANGLE => Some(&mut self.roving.crab_angle),
+            vr::HIP_YAW => Some(&mut self.roving.hip_yaw),
+            vr::HIP_PITCH => Some(&mut self.roving.hip_pitch),
+            _ => None,
+        };
+        if let Some(slot) = slot {
+            if !value.is_finite() {
+                return Err(format!("`{}` must be finite, got {value}", var.name));
+            }
+            *slot = value;
+            self.push_roving();
+            return Ok(());
+        }
         self.params.set(Override::Real(var.vr, value))
     }
 
@@ -250,6 +295,8 @@ impl FmuModel for TrrexFmu {
         match var.vr {
             vr::GAIT => return Ok(p.gait),
             vr::POSE => return Ok(p.pose),
+            vr::INITIAL_MODE => return Ok(p.initial_mode),
+            vr::GROUND => return Ok(p.ground),
             vr::STEER => return Ok(self.steer),
             vr::MODE_REQUEST => return Ok(self.mode_request),
             vr::MODE_REFUSALS => return Ok(i32::try_from(self.refusals.len()).unwrap_or(i32::MAX)),
@@ -293,6 +340,9 @@ impl FmuModel for TrrexFmu {
         if var.vr == vr::ANCHOR {
             return Ok(self.anchor);
         }
+        if var.vr == vr::SUSPENSION {
+            return Ok(self.roving.suspension);
+        }
         let o = self.outputs(var)?;
         Ok(match var.vr {
             vr::SLIPPING => o.slipping,
@@ -311,6 +361,11 @@ impl FmuModel for TrrexFmu {
                 h.set_anchor(value);
             }
             self.anchor = value;
+            return Ok(());
+        }
+        if var.vr == vr::SUSPENSION {
+            self.roving.suspension = value;
+            self.push_roving();
             return Ok(());
         }
         if var.vr != vr::ACTUATE {

@@ -63,6 +63,16 @@ pub struct Params {
     pub crater_floor_width: f64,
     /// Tethered mode: holding force of the anchored half over its normal load (-).
     pub anchor_mu: f64,
+    /// The mode a run starts in: 3 rolling (the default: case studies I/II), 1 roving.
+    pub initial_mode: i32,
+    /// Roving ground: 0 the plane of `beta`, 1 a bumpy track, 2 steps.
+    pub ground: i32,
+    /// Roving ground: bump amplitude or step height (m).
+    pub ground_height: f64,
+    /// Roving ground: bump wavelength along x or step pitch (m).
+    pub ground_length: f64,
+    /// Roving ground: x where the bumps or steps begin (m).
+    pub ground_start: f64,
 }
 
 impl Params {
@@ -103,6 +113,11 @@ impl Params {
             crater_wall_angle: tethered.crater.wall_angle,
             crater_floor_width: tethered.crater.floor_width,
             anchor_mu: tethered.anchor.mu,
+            initial_mode: 3,
+            ground: 0,
+            ground_height: 0.03,
+            ground_length: 1.6,
+            ground_start: 1.0,
         };
         p.apply_chassis(&cfg.rover.chassis);
         p.apply_legs(&cfg.rover.legs);
@@ -192,6 +207,9 @@ impl Params {
             vr::CRATER_WALL_ANGLE => &mut self.crater_wall_angle,
             vr::CRATER_FLOOR_WIDTH => &mut self.crater_floor_width,
             vr::ANCHOR_MU => &mut self.anchor_mu,
+            vr::GROUND_HEIGHT => &mut self.ground_height,
+            vr::GROUND_LENGTH => &mut self.ground_length,
+            vr::GROUND_START => &mut self.ground_start,
             _ => return None,
         })
     }
@@ -206,6 +224,8 @@ impl Params {
         Some(match r {
             vr::GAIT => &mut self.gait,
             vr::POSE => &mut self.pose,
+            vr::INITIAL_MODE => &mut self.initial_mode,
+            vr::GROUND => &mut self.ground,
             _ => return None,
         })
     }

@@ -13,7 +13,7 @@ use trrex_models::sphere::params::SphereRover;
 use trrex_models::sphere::{Pose, Simulation, SphereConfig, SphereError};
 
 /// The tether's free length while the halves are joined (m): the line's minimum, `L_min`.
-fn docked_length() -> f64 {
+pub(crate) fn docked_length() -> f64 {
     static L: std::sync::OnceLock<f64> = std::sync::OnceLock::new();
     *L.get_or_init(|| {
         trrex_models::tether::HalvesConfig::builtin()
@@ -208,6 +208,8 @@ impl Rolling {
             tether_separation: 0.0,
             docked: true,
             anchor_drag: 0.0,
+            wheel_load: [0.0; 6],
+            hip: [0.0; 2],
         }
     }
 

@@ -46,8 +46,13 @@ pub mod vr {
     pub const CRATER_WALL_ANGLE: u32 = 32;
     pub const CRATER_FLOOR_WIDTH: u32 = 33;
     pub const ANCHOR_MU: u32 = 34;
+    pub const GROUND_HEIGHT: u32 = 35;
+    pub const GROUND_LENGTH: u32 = 36;
+    pub const GROUND_START: u32 = 37;
     pub const GAIT: u32 = 50;
     pub const POSE: u32 = 51;
+    pub const INITIAL_MODE: u32 = 52;
+    pub const GROUND: u32 = 53;
     pub const PARAMETER_SET: u32 = 60;
     /// `leg[j].cmd` is `LEG_CMD + j - 1`.
     pub const LEG_CMD: u32 = 100;
@@ -56,6 +61,11 @@ pub mod vr {
     pub const MODE_REQUEST: u32 = 120;
     pub const WINCH_SPEED: u32 = 121;
     pub const ANCHOR: u32 = 122;
+    pub const DRIVE_SPEED: u32 = 123;
+    pub const CRAB_ANGLE: u32 = 124;
+    pub const HIP_YAW: u32 = 125;
+    pub const HIP_PITCH: u32 = 126;
+    pub const SUSPENSION: u32 = 127;
     pub const X: u32 = 200;
     pub const Y: u32 = 201;
     pub const Z: u32 = 202;
@@ -98,6 +108,10 @@ pub mod vr {
     /// `half[i].x/y/z` is `HALF + 3(i − 1) + 0/1/2`.
     pub const HALF: u32 = 310;
     pub const DOCKED: u32 = 320;
+    /// `wheel[k].load` is `WHEEL_LOAD + k − 1`.
+    pub const WHEEL_LOAD: u32 = 330;
+    pub const HIP_YAW_MEASURED: u32 = 340;
+    pub const HIP_PITCH_MEASURED: u32 = 341;
 }
 
 /// The table (built once from the defaults; immutable afterwards).
@@ -220,8 +234,16 @@ fn build(d: &Params) -> Vec<Variable> {
         r("crater_wall_angle", vr::CRATER_WALL_ANGLE, d.crater_wall_angle, "rad", deg, pos, Some(1.396), "tethered mode: slope of the crater's inner walls"),
         r("crater_floor_width", vr::CRATER_FLOOR_WIDTH, d.crater_floor_width, "m", None, pos, None, "tethered mode: width of the flat crater floor"),
         r("anchor_mu", vr::ANCHOR_MU, d.anchor_mu, "1", None, pos, None, "tethered mode: holding force of the anchored half (brakes on, legs dug in) over its normal load"),
+        r("ground_height", vr::GROUND_HEIGHT, d.ground_height, "m", None, None, None, "roving mode: bump amplitude (ground = 1) or step height (ground = 2, < 0 steps down)"),
+        r("ground_length", vr::GROUND_LENGTH, d.ground_length, "m", None, pos, None, "roving mode: bump wavelength along x (ground = 1; 2.4 m across) or step pitch (ground = 2)"),
+        r("ground_start", vr::GROUND_START, d.ground_start, "m", None, None, None, "roving mode: x where the bumps or steps begin"),
         int_param("gait", vr::GAIT, d.gait, 2, "built-in gait while actuate is true: 0 none (legs from leg[j].cmd), 1 end-over-end, 2 on the chassis"),
         int_param("pose", vr::POSE, d.pose, 1, "initial orientation: 1 the case-study pose of the gait, 0 roll0/pitch0/yaw0"),
+        Variable {
+            min: Some(1.0),
+            ..int_param("initial_mode", vr::INITIAL_MODE, d.initial_mode, 3, "the mode a run starts in: 3 rolling (default; the case studies), 1 roving (six wheels, at x0 y0 heading yaw0); 2 and 4 cannot start a run")
+        },
+        int_param("ground", vr::GROUND, d.ground, 2, "roving mode's ground: 0 the plane of beta (rising toward +x), 1 a bumpy track, 2 steps (ground_height, ground_length, ground_start)"),
         Variable {
             variability: V::Fixed,
             start: Start::String(""),
@@ -268,6 +290,25 @@ fn build(d: &Params) -> Vec<Variable> {
         start: Start::Boolean(false),
         description: "tethered mode: half 1 anchored (brakes on, legs dug in) while true; the anchor point is where half 1 is when it is set",
         ..Variable::new("anchor", vr::ANCHOR, T::Boolean, C::Input)
+    });
+    for (name, vr, unit, description) in [
+        ("drive_speed", vr::DRIVE_SPEED, "m/s", "roving mode: rim speed of the wheels (+ forward along the crab direction), within the motors' speed limit"),
+        ("crab_angle", vr::CRAB_ANGLE, "rad", "roving mode: angle of every leg adapter (+ toward the left), rate-limited"),
+        ("hip_yaw", vr::HIP_YAW, "rad", "roving mode: hip yaw command (+ turns left driving forward), within +-0.6 rad; the angle reached is hip_yaw_measured"),
+        ("hip_pitch", vr::HIP_PITCH, "rad", "roving mode: hip pitch command (+ raises half 2's far end), within +-0.6 rad; the angle reached is hip_pitch_measured"),
+    ] {
+        t.push(Variable {
+            start: Start::Real(0.0),
+            unit: Some(unit),
+            display_unit: (unit == "rad").then_some("deg"),
+            description,
+            ..Variable::new(name, vr, T::Real, C::Input)
+        });
+    }
+    t.push(Variable {
+        start: Start::Boolean(false),
+        description: "roving mode: the load-equalising active suspension runs while true (false: the legs return to their nominal angle)",
+        ..Variable::new("suspension", vr::SUSPENSION, T::Boolean, C::Input)
     });
     let m = Some("m");
     let ms = Some("m/s");
@@ -440,8 +481,30 @@ fn build(d: &Params) -> Vec<Variable> {
             m,
             "how far the anchor point of half 1 has dragged since it was set",
         ),
+        (
+            "hip_yaw_measured",
+            vr::HIP_YAW_MEASURED,
+            rad,
+            "roving mode: hip yaw angle reached (the output the SPEC names hip_yaw; an FMI name is either input or output)",
+        ),
+        (
+            "hip_pitch_measured",
+            vr::HIP_PITCH_MEASURED,
+            rad,
+            "roving mode: hip pitch angle reached (the output the SPEC names hip_pitch)",
+        ),
     ] {
         t.push(output(name, vr, T::Real, unit, description));
+    }
+    for k in 0..6u32 {
+        let name: &'static str = Box::leak(format!("wheel[{}].load", k + 1).into_boxed_str());
+        t.push(output(
+            name,
+            vr::WHEEL_LOAD + k,
+            T::Real,
+            Some("N"),
+            "roving mode: normal load of the wheel (1-3 half 1 left, right, nose; 4-6 half 2 left, right, tail); 0 in the other modes",
+        ));
     }
     for (i, k, axis) in (0..6).map(|n| (n / 3, n % 3, ["x", "y", "z"][n % 3])) {
         let name: &'static str = Box::leak(format!("half[{}].{axis}", i + 1).into_boxed_str());

@@ -37,7 +37,7 @@ impl Default for Extent {
 
 /// The ground's shape (z up, x forward; heights relative to z = 0).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
+#[serde(rename_all = "lowercase", deny_unknown_fields)]
 pub enum GroundShape {
     /// Level ground at z = 0.
     Flat,
