@@ -178,3 +178,34 @@ fn fmu_state_taken_mid_roving_continues_bit_for_bit() {
         fmi2FreeInstance(c);
     }
 }
+
+#[test]
+fn the_table_has_the_roving_names_with_their_causality() {
+    use trrex_fmi2::{Causality as C, VarType as T};
+    let kind = |n: &str| {
+        let v = variables::table()
+            .iter()
+            .find(|v| v.name == n)
+            .unwrap_or_else(|| panic!("missing {n}"));
+        (v.ty, v.causality)
+    };
+    for n in ["drive_speed", "crab_angle", "hip_yaw", "hip_pitch"] {
+        assert_eq!(kind(n), (T::Real, C::Input), "{n}");
+    }
+    assert_eq!(kind("suspension"), (T::Boolean, C::Input));
+    assert_eq!(kind("mode_request"), (T::Integer, C::Input));
+    for k in 1..=6 {
+        assert_eq!(kind(&format!("wheel[{k}].load")), (T::Real, C::Output));
+    }
+    for n in ["hip_yaw_measured", "hip_pitch_measured"] {
+        assert_eq!(kind(n), (T::Real, C::Output), "{n}");
+    }
+    assert_eq!(kind("initial_mode"), (T::Integer, C::Parameter));
+    assert_eq!(kind("ground"), (T::Integer, C::Parameter));
+    // The default run still starts rolling (case studies I/II unchanged).
+    let v = variables::table()
+        .iter()
+        .find(|v| v.name == "initial_mode")
+        .unwrap();
+    assert_eq!(v.start, trrex_fmi2::Start::Integer(3));
+}
