@@ -66,7 +66,10 @@ fn rover_drives_across_the_bumps_on_six_loaded_wheels_turns_and_crabs() {
         }
     }
     println!("lightest wheel load on the bumps: {lightest} N");
-    assert!(lightest > 5.0, "a wheel nearly left the ground: {lightest} N");
+    assert!(
+        lightest > 5.0,
+        "a wheel nearly left the ground: {lightest} N"
+    );
     let (y, heading) = (t.col("y"), t.col("heading"));
     let n = y.len() - 1;
     assert!(x[n] > 7.0, "crossed the bumps: x {}", x[n]);
