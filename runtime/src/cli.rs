@@ -20,6 +20,7 @@ use crate::fmi::archive::read_model_description;
 use crate::fmi::instance::Fmu;
 use crate::fmi::model_description::{ModelDescription, Variable};
 use crate::inputs::{InputFeeder, InputTable};
+use crate::isolate::{results_note, timeout_error, Deadline, KeptRows};
 use crate::master::{Experiment, Master, MasterOptions, RunSummary, Supervisor};
 use crate::plot::plot_svg;
 use crate::results::{ClockThrottle, CsvWriter, Recording, ResultSink, Tee};
@@ -139,6 +140,31 @@ pub struct RunArgs {
     /// canGetAndSetFMUstate; every FMU's state is then saved before every step).
     #[arg(long)]
     pub retry_discarded: bool,
+    /// Run the simulation in a child process: an FMU that crashes (or, with --timeout, hangs
+    /// inside a call) ends the run with a one-line error, the CSV kept up to the last
+    /// completed step (docs/RELIABILITY.md).
+    #[arg(long)]
+    pub isolate: bool,
+    /// Wall-time limit of the run, s, checked at every communication point; with --isolate an
+    /// FMU stuck inside a call is killed shortly after it.
+    #[arg(long, value_name = "SECONDS")]
+    pub timeout: Option<f64>,
+    /// This process is the child of an `--isolate` run (set by trrex itself).
+    #[arg(long = "isolated-child", hide = true)]
+    pub isolated_child: bool,
+}
+
+impl RunArgs {
+    /// `--timeout` as a duration (positive and finite, or an error).
+    pub fn timeout(&self) -> Result<Option<Duration>, MasterError> {
+        match self.timeout {
+            None => Ok(None),
+            Some(s) if s > 0.0 && s.is_finite() => Ok(Some(Duration::from_secs_f64(s))),
+            Some(s) => Err(MasterError::Config(format!(
+                "--timeout {s} must be a positive number of seconds"
+            ))),
+        }
+    }
 }
 
 /// Runs the CLI on the process arguments; returns the exit code.
@@ -218,6 +244,16 @@ pub fn experiment(md: &ModelDescription, run: &RunArgs) -> Experiment {
 }
 
 fn simulate(fmu_path: &Path, script: Option<&Path>, run: &RunArgs) -> Result<i32, MasterError> {
+    let started = Instant::now();
+    let timeout = run.timeout()?;
+    if run.isolate && !run.isolated_child {
+        // This process loads no FMU binary: the model description only, for the CSV's name.
+        let csv = run.out.clone().or_else(|| {
+            let md = ModelDescription::parse(&read_model_description(fmu_path).ok()?).ok()?;
+            Some(PathBuf::from(format!("{}_out.csv", md.model_name)))
+        });
+        return crate::isolate::supervise(csv.as_deref(), timeout);
+    }
     let fmu = Fmu::open(fmu_path)?;
     let md = fmu.model_description();
     let exp = experiment(md, run);
@@ -287,38 +323,50 @@ fn simulate(fmu_path: &Path, script: Option<&Path>, run: &RunArgs) -> Result<i32
         Some(f) => Some(f as &mut dyn Supervisor),
         None => mission.as_mut().map(|m| m as &mut dyn Supervisor),
     };
+    let mut deadline = None;
+    let mut fired = None;
+    let sup = match timeout {
+        Some(limit) => {
+            let d = deadline.insert(Deadline::new(sup, started, limit));
+            fired = Some(d.fired());
+            Some(d as &mut dyn Supervisor)
+        }
+        None => sup,
+    };
     let mut progress = Progress::new(&exp);
-    let result = if plot.is_some() {
-        let mut tee = Tee {
+    let mut tee;
+    let sink: &mut dyn ResultSink = if plot.is_some() {
+        tee = Tee {
             a: &mut csv,
             b: &mut rec,
         };
-        master.run(sup, &mut tee, &mut |t| progress.update(t))
+        &mut tee
     } else {
-        master.run(sup, &mut csv as &mut dyn ResultSink, &mut |t| {
-            progress.update(t)
-        })
+        &mut csv
     };
+    // The isolated child makes every row durable at once: a crash loses no completed step.
+    let mut kept = KeptRows::new(sink, run.isolated_child);
+    let result = master.run(sup, &mut kept, &mut |t| progress.update(t));
+    let last_time = kept.last_time;
     progress.finish();
+    let timed_out = fired.and_then(|f| f.get());
     drop(csv);
     let plotted = match &plot {
         Some(p) if !rec.time.is_empty() => plot_svg(&rec, p, &title).map(|()| Some(p.clone())),
         _ => Ok(None),
     };
-    let summary = result.map_err(|e| with_results_note(e, &out))?;
+    let note =
+        |e: MasterError| MasterError::Config(format!("{e} {}", results_note(last_time, &out)));
+    let summary = result.map_err(note)?;
+    if let (Some(t), Some(limit)) = (timed_out, timeout) {
+        return Err(note(timeout_error(limit, t)));
+    }
     report(&summary, &out, plotted?.as_deref());
     Ok(if interrupt.load(Ordering::Relaxed) {
         130
     } else {
         0
     })
-}
-
-fn with_results_note(e: MasterError, out: &Path) -> MasterError {
-    MasterError::Config(format!(
-        "{e} (results up to the failure are in {})",
-        out.display()
-    ))
 }
 
 fn report(summary: &RunSummary, out: &Path, plot: Option<&Path>) {

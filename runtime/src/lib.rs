@@ -6,6 +6,7 @@ pub mod cli;
 pub mod error;
 pub mod fmi;
 pub mod inputs;
+pub mod isolate;
 pub mod master;
 pub mod plot;
 pub mod results;

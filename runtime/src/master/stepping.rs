@@ -106,7 +106,8 @@ impl Master {
     }
 
     /// Start values before `fmi2EnterInitializationMode`, inputs again inside it (FMPy's
-    /// order), then `fmi2ExitInitializationMode` and the first propagation of connections.
+    /// order) and the connected inputs from their sources' outputs, then
+    /// `fmi2ExitInitializationMode`.
     pub(super) fn initialize(&mut self) -> Result<(), MasterError> {
         let pending = std::mem::take(&mut self.pending);
         for (v, value) in &pending {
@@ -120,6 +121,9 @@ impl Master {
                 self.write(*v, value)?;
             }
         }
+        // Connected inputs from their sources' initial outputs, so initialization sees them.
+        self.clear_caches();
+        self.propagate()?;
         for slot in &mut self.slots {
             slot.instance.exit_initialization_mode()?;
         }

@@ -4,18 +4,26 @@
  * Variables (value references):
  *   Real    k         vr 0  parameter, tunable, start 1
  *   Real    u         vr 1  input, start 0
- *   Real    y         vr 2  output (state), start 0
+ *   Real    y         vr 2  output (state), start 0 (initial exact: settable before initialization)
  *   Real    max_step  vr 3  parameter, tunable, start 1e9: fmi2DoStep discards h > max_step
  *   Real    stop_at   vr 4  parameter, tunable, start 1e9: discards with Terminated once t >= stop_at
  *   Integer steps     vr 0  output
  *   Boolean positive  vr 0  output (y > 0)
  *   String  label     vr 0  parameter, start "none"
  *   Integer get_calls vr 1  local: how many fmi2GetReal calls this instance answered
- * Compile with -DOMIT_DIRECTIONAL_DERIVATIVE to leave one of the 34 symbols out.
+ * Compile with -DOMIT_DIRECTIONAL_DERIVATIVE to leave one of the 34 symbols out. Faults of
+ * fmi2DoStep at its step n (0-based, counted by `steps`) for the fault-tolerance tests:
+ *   -DCRASH_AT_STEP=n    writes through a NULL pointer (SIGSEGV)
+ *   -DHANG_AT_STEP=n     never returns (waits in pause())
+ *   -DERROR_AT_STEP=n    returns fmi2Error, -DFATAL_AT_STEP=n returns fmi2Fatal (both logged)
+ *   -DDISCARD_AT_STEP=n  returns fmi2Discard once per process (a flag outside the FMU state,
+ *                        so the step redone after fmi2SetFMUstate succeeds)
  */
 #include <stdlib.h>
 #include <string.h>
 #include <stdio.h>
+#include <stdint.h>
+#include <unistd.h>
 
 typedef void *fmi2Component;
 typedef void *fmi2ComponentEnvironment;
@@ -44,7 +52,7 @@ typedef struct {
 
 typedef struct {
     double k, u, y, max_step, stop_at, time, last_ok;
-    int steps, terminated, get_calls;
+    int steps, terminated, get_calls, initialized;
     char label[64];
 } Model;
 
@@ -87,7 +95,7 @@ EXPORT fmi2Status fmi2SetupExperiment(fmi2Component c, fmi2Boolean td, fmi2Real 
     ((Inst *)c)->m.last_ok = t0;
     return fmi2OK;
 }
-EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component c) { return c ? fmi2OK : fmi2Error; }
+EXPORT fmi2Status fmi2EnterInitializationMode(fmi2Component c) { if (!c) return fmi2Error; ((Inst *)c)->m.initialized = 1; return fmi2OK; }
 EXPORT fmi2Status fmi2ExitInitializationMode(fmi2Component c) { return c ? fmi2OK : fmi2Error; }
 EXPORT fmi2Status fmi2Terminate(fmi2Component c) { return c ? fmi2OK : fmi2Error; }
 EXPORT fmi2Status fmi2Reset(fmi2Component c) { return fmi2Error; }
@@ -110,7 +118,7 @@ EXPORT fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], si
 EXPORT fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t n, const fmi2Real v[]) {
     for (size_t i = 0; i < n; i++) {
         double *p = real_ref(c, vr[i]);
-        if (!p || vr[i] == 2) { say(c, fmi2Error, "cannot set value reference", vr[i]); return fmi2Error; }
+        if (!p || (vr[i] == 2 && ((Inst *)c)->m.initialized)) { say(c, fmi2Error, "cannot set value reference", vr[i]); return fmi2Error; }
         *p = v[i];
     }
     return fmi2OK;
@@ -163,6 +171,24 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolea
     if (h <= 0 || t != i->m.time) { say(i, fmi2Error, "bad communication point", t); return fmi2Error; }
     if (t >= i->m.stop_at) { i->m.terminated = 1; say(i, fmi2Warning, "asked to terminate at", t); return fmi2Discard; }
     if (h > i->m.max_step) { say(i, fmi2Warning, "step too large", h); return fmi2Discard; }
+#ifdef CRASH_AT_STEP
+    if (i->m.steps == CRASH_AT_STEP) { volatile uintptr_t zero = 0; *(volatile int *)zero = 1; }
+#endif
+#ifdef HANG_AT_STEP
+    if (i->m.steps == HANG_AT_STEP) for (;;) pause();
+#endif
+#ifdef ERROR_AT_STEP
+    if (i->m.steps == ERROR_AT_STEP) { say(i, fmi2Error, "injected error at step", i->m.steps); return fmi2Error; }
+#endif
+#ifdef FATAL_AT_STEP
+    if (i->m.steps == FATAL_AT_STEP) { say(i, fmi2Fatal, "injected fatal error at step", i->m.steps); return fmi2Fatal; }
+#endif
+#ifdef DISCARD_AT_STEP
+    static int discarded = 0;
+    if (i->m.steps == DISCARD_AT_STEP && !discarded) {
+        discarded = 1; say(i, fmi2Warning, "injected discard at step", i->m.steps); return fmi2Discard;
+    }
+#endif
     i->m.y += i->m.k * i->m.u * h;
     i->m.time = t + h;
     i->m.last_ok = i->m.time;
