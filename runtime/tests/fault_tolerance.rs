@@ -1,7 +1,8 @@
 //! Fault tolerance of the master (docs/RELIABILITY.md): `--isolate` and `--timeout` of
 //! `trrex simulate` and `trrex run` against the integrator FMU of `support/` built to segfault,
 //! hang, or return fmi2Discard / fmi2Error / fmi2Fatal inside `fmi2DoStep` at its fifth step
-//! (t = 0.4 s), and connected inputs set during initialization mode.
+//! (t = 0.4 s), `trrex sweep --isolate` with cases that crash and hang, and connected inputs
+//! set during initialization mode.
 
 mod support;
 
@@ -17,8 +18,13 @@ use trrex::results::Recording;
 
 /// The integrator FMU built with `define` (`CRASH_AT_STEP=4`, `HANG_AT_STEP=4`) in `dir`.
 fn faulty_fmu(dir: &Path, define: &str) -> PathBuf {
-    let so = build_integrator_so(dir, &[define]);
-    let path = dir.join(format!("{}.fmu", define.replace('=', "")));
+    faulty_fmu_with(dir, &[define])
+}
+
+/// The integrator FMU built with these `-D` defines in `dir`.
+fn faulty_fmu_with(dir: &Path, defines: &[&str]) -> PathBuf {
+    let so = build_integrator_so(dir, defines);
+    let path = dir.join(format!("{}.fmu", defines.join("_").replace('=', "")));
     write_zip(&path, &integrator_entries(&so, INTEGRATOR_XML));
     path
 }
@@ -303,4 +309,85 @@ fn connected_inputs_are_set_during_initialization_mode() {
     assert_eq!(col("b.u")[0], 2.0, "b.u at t0: {:?}", col("b.u"));
     // The Jacobi scheme is unchanged: b integrates a.y = 2 (a.u = 0) over both steps.
     assert_eq!(col("b.y"), vec![0.0, 0.2, 0.4]);
+}
+
+#[test]
+fn an_isolated_sweep_makes_a_crashing_and_a_hanging_case_rows_and_goes_on() {
+    // Cases k = 1, 2, 3, 4 (u = 1, so y(2 s) = 2k): the FMU segfaults in its fifth step when
+    // k = 2 and hangs there when k = 3; the study's 1 s timeout ends the hanging case.
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = faulty_fmu_with(
+        dir.path(),
+        &[
+            "CRASH_AT_STEP=4",
+            "CRASH_IF_K=2",
+            "HANG_AT_STEP=4",
+            "HANG_IF_K=3",
+        ],
+    );
+    let study = dir.path().join("study.toml");
+    let text = format!(
+        "[study]\nfmu = {:?}\nstop_time = 2.0\nstep = 0.1\ntimeout = 1\n\
+         [parameters]\nu = 1.0\n[cases]\ngrid = {{ k = [1.0, 2.0, 3.0, 4.0] }}\n\
+         [metrics]\ny_end = 'final(\"y\")'\n",
+        fmu.display().to_string()
+    );
+    std::fs::write(&study, text).unwrap();
+    let s = study.to_str().unwrap();
+    let out = trrex(&["sweep", s, "--isolate", "--out", "iso.csv"], dir.path());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    assert!(err.contains("4 cases") && err.contains("2 failed"), "{err}");
+    let mut r = csv::Reader::from_path(dir.path().join("iso.csv")).unwrap();
+    let header = r.headers().unwrap().clone();
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    let rows: Vec<csv::StringRecord> = r.records().map(Result::unwrap).collect();
+    assert_eq!(rows.len(), 4, "{rows:?}");
+    let (y, e) = (col("y_end"), col("error"));
+    for (row, want) in rows.iter().zip(["2", "", "", "8"]) {
+        assert_eq!(&row[y], want, "{row:?}");
+    }
+    assert_eq!(&rows[0][e], "");
+    assert!(
+        rows[1][e].contains("died of signal 11 (SIGSEGV)"),
+        "{rows:?}"
+    );
+    assert!(
+        rows[2][e].starts_with("timeout: the run took more than 1 s")
+            && rows[2][e].contains("was killed"),
+        "{rows:?}"
+    );
+    assert_eq!(&rows[3][e], "");
+
+    // Without isolation the documented behaviour: the crash takes the sweep down (one thread:
+    // case 0 is done and its row is in the file, case 1 crashes).
+    let out = trrex(
+        &["sweep", s, "--jobs", "1", "--out", "plain.csv"],
+        dir.path(),
+    );
+    assert_eq!(out.status.signal(), Some(11), "{:?}", out.status);
+    let plain = std::fs::read_to_string(dir.path().join("plain.csv")).unwrap();
+    assert_eq!(plain.lines().count(), 2, "the header and case 0: {plain}");
+}
+
+#[test]
+fn an_isolated_sweep_writes_the_file_of_an_in_process_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = integrator_fmu(dir.path());
+    let study = dir.path().join("study.toml");
+    let text = format!(
+        "[study]\nfmu = {:?}\nstop_time = 1.0\nstep = 0.1\n[cases]\n\
+         grid = {{ k = [1.0, -2.0], u = [0.5, 3.0] }}\n\
+         [metrics]\ny_end = 'final(\"y\")'\nsteps = 'final(\"steps\")'\n",
+        fmu.display().to_string()
+    );
+    std::fs::write(&study, text).unwrap();
+    let s = study.to_str().unwrap();
+    let plain = trrex(&["sweep", s, "--out", "a.csv"], dir.path());
+    let isolated = trrex(&["sweep", s, "--isolate", "--out", "b.csv"], dir.path());
+    assert_eq!(plain.status.code(), Some(0), "{plain:?}");
+    assert_eq!(isolated.status.code(), Some(0), "{isolated:?}");
+    let read = |n: &str| std::fs::read_to_string(dir.path().join(n)).unwrap();
+    assert_eq!(read("a.csv").lines().count(), 5, "{}", read("a.csv"));
+    assert_eq!(read("a.csv"), read("b.csv"));
 }

@@ -30,7 +30,7 @@
 use std::cell::Cell;
 use std::ffi::OsString;
 use std::path::Path;
-use std::process::Command;
+use std::process::{Child, Command};
 use std::rc::Rc;
 use std::time::{Duration, Instant};
 
@@ -200,11 +200,10 @@ pub fn trrex_exe() -> Result<std::path::PathBuf, MasterError> {
         .map_err(|e| MasterError::Config(format!("--isolate: cannot find the trrex binary: {e}")))
 }
 
-/// Starts `cmd` and waits for it, polling; kills it once `deadline()` (asked again at every
-/// poll, so a caller can move it) lies in the past.
+/// Starts `cmd` and [`wait_for`]s it.
 pub fn wait_child(
     cmd: &mut Command,
-    mut deadline: impl FnMut() -> Option<Instant>,
+    deadline: impl FnMut() -> Option<Instant>,
 ) -> Result<ChildEnd, MasterError> {
     let mut child = cmd.spawn().map_err(|e| {
         MasterError::Config(format!(
@@ -212,6 +211,15 @@ pub fn wait_child(
             cmd.get_program().to_string_lossy()
         ))
     })?;
+    wait_for(&mut child, deadline)
+}
+
+/// Waits for `child`, polling; kills it once `deadline()` (asked again at every poll, so a
+/// caller can move it) lies in the past.
+pub fn wait_for(
+    child: &mut Child,
+    mut deadline: impl FnMut() -> Option<Instant>,
+) -> Result<ChildEnd, MasterError> {
     loop {
         match child.try_wait() {
             Ok(Some(status)) => return Ok(end_of(status)),

@@ -39,6 +39,9 @@ pub struct CaseControl<'a> {
 
 /// The result cells of case `index` (see [`CaseOutcome::Done`]).
 pub fn run_case(study: &Study, index: usize, ctl: &CaseControl<'_>) -> CaseOutcome {
+    if study.isolate {
+        return super::isolated::run_isolated(study, index, ctl);
+    }
     let label = format!("case {index}");
     let runner = Runner {
         study,
@@ -112,6 +115,7 @@ impl Runner<'_> {
     }
 
     fn simulate(&self, values: &[(String, CaseValue)]) -> Result<RunData, RunFailure> {
+        super::isolated::run_starts();
         simulate::run(
             self.study,
             &RunRequest {

@@ -71,6 +71,16 @@ pub struct SweepArgs {
         allow_hyphen_values = true
     )]
     pub sbatch: Vec<String>,
+    /// Run each case in a child process: a case whose FMU crashes (or, with the study's
+    /// timeout, hangs inside a call) is a row with its error [default: [study] isolate].
+    #[arg(long)]
+    pub isolate: bool,
+    /// Run only this case, as the isolated child of another `trrex sweep` (set by trrex).
+    #[arg(long, hide = true, requires = "isolated_out")]
+    pub isolated_case: Option<usize>,
+    /// Where the isolated child writes its case's cells (set by trrex).
+    #[arg(long, hide = true, requires = "isolated_case")]
+    pub isolated_out: Option<PathBuf>,
 }
 
 /// Subcommands of `trrex sweep`.
@@ -115,7 +125,17 @@ pub fn main(args: SweepArgs) -> Result<i32, MasterError> {
         return Ok(0);
     }
     let path = args.study.clone().expect("clap requires the study");
-    let study = Study::from_path(&path)?;
+    let mut study = Study::from_path(&path)?;
+    if let (Some(case), Some(cells)) = (args.isolated_case, &args.isolated_out) {
+        let interrupt = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        crate::cli::install_interrupt_handler(interrupt.clone());
+        let ctl = super::case::CaseControl {
+            interrupt: &interrupt,
+            verbose: args.verbose,
+        };
+        return super::isolated::serve(study, case, cells, &ctl);
+    }
+    study.isolate |= args.isolate;
     let out = args.out.clone().unwrap_or_else(|| default_out(&study));
     if args.slurm {
         return slurm_job(&study, &path, &out, &args);

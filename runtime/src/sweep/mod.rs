@@ -59,6 +59,9 @@
 //! Cases run on a rayon pool ([`SweepOptions::jobs`]), each in a fresh master and FMU instance
 //! (the FMU is extracted and its library loaded once per process). A case whose FMU, script or
 //! metric fails, or whose run exceeds the timeout, is a row with its `error`; the others go on.
+//! With `isolate = true` in `[study]` (or `trrex sweep --isolate`) each case runs in a child
+//! process, so an FMU that crashes, or hangs inside a call past the timeout, is such a row too
+//! (see `isolated.rs`).
 //! Rows are appended as cases finish and the file is rewritten in case order at the end; running
 //! the study again skips the rows already there (matched by `key`: the study's hash and the
 //! case's values), so an interrupted sweep resumes where it stopped. The result is the same
@@ -77,6 +80,7 @@ mod case;
 mod cases;
 pub mod cli;
 pub mod expr;
+mod isolated;
 mod location;
 pub mod output;
 pub mod plot;

@@ -70,6 +70,7 @@ struct RawStudy {
     step: Option<Spanned<f64>>,
     tolerance: Option<Spanned<f64>>,
     timeout: Option<Spanned<f64>>,
+    isolate: Option<bool>,
     record: Option<Spanned<Vec<Spanned<String>>>>,
 }
 
@@ -237,6 +238,9 @@ pub struct Study {
     pub experiment: Experiment,
     /// Wall-time limit of one simulation run.
     pub timeout: Option<Duration>,
+    /// Run each case in a child process (`[study] isolate = true` or `trrex sweep --isolate`):
+    /// a case whose FMU crashes, or hangs past the timeout, is a row with its error.
+    pub isolate: bool,
     /// Recorded variables (what metrics and the predicate can read); empty: every output.
     pub record: Vec<String>,
     /// Recorded columns as the metrics see them.
@@ -572,6 +576,7 @@ impl Loader<'_> {
             inputs,
             experiment,
             timeout,
+            isolate: s.isolate.unwrap_or(false),
             record,
             recorded,
             base,

@@ -18,6 +18,8 @@
  *   -DERROR_AT_STEP=n    returns fmi2Error, -DFATAL_AT_STEP=n returns fmi2Fatal (both logged)
  *   -DDISCARD_AT_STEP=n  returns fmi2Discard once per process (a flag outside the FMU state,
  *                        so the step redone after fmi2SetFMUstate succeeds)
+ * and -DCRASH_IF_K=x / -DHANG_IF_K=x to crash / hang only in an instance whose k is x (the
+ * case of a sweep that fails).
  */
 #include <stdlib.h>
 #include <string.h>
@@ -171,11 +173,17 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolea
     if (h <= 0 || t != i->m.time) { say(i, fmi2Error, "bad communication point", t); return fmi2Error; }
     if (t >= i->m.stop_at) { i->m.terminated = 1; say(i, fmi2Warning, "asked to terminate at", t); return fmi2Discard; }
     if (h > i->m.max_step) { say(i, fmi2Warning, "step too large", h); return fmi2Discard; }
+#ifndef CRASH_IF_K
+#define CRASH_IF_K i->m.k
+#endif
+#ifndef HANG_IF_K
+#define HANG_IF_K i->m.k
+#endif
 #ifdef CRASH_AT_STEP
-    if (i->m.steps == CRASH_AT_STEP) { volatile uintptr_t zero = 0; *(volatile int *)zero = 1; }
+    if (i->m.steps == CRASH_AT_STEP && i->m.k == CRASH_IF_K) { volatile uintptr_t zero = 0; *(volatile int *)zero = 1; }
 #endif
 #ifdef HANG_AT_STEP
-    if (i->m.steps == HANG_AT_STEP) for (;;) pause();
+    if (i->m.steps == HANG_AT_STEP && i->m.k == HANG_IF_K) for (;;) pause();
 #endif
 #ifdef ERROR_AT_STEP
     if (i->m.steps == ERROR_AT_STEP) { say(i, fmi2Error, "injected error at step", i->m.steps); return fmi2Error; }
