@@ -215,10 +215,10 @@ fn error_fatal_and_discard_mid_run_with_and_without_isolation() {
 
 #[test]
 fn a_timeout_stops_a_slow_run_at_a_communication_point() {
-    // Not isolated: the integrator runs 10^6 steps, far longer than 0.3 s; the run stops at the
-    // first communication point after the limit, its rows flushed and complete.
+    // Not isolated: 10^4 steps of 1 ms each (10 s) are far longer than 0.3 s; the run stops at
+    // the first communication point after the limit, its rows flushed and complete.
     let dir = tempfile::tempdir().unwrap();
-    let fmu = integrator_fmu(dir.path());
+    let fmu = faulty_fmu(dir.path(), "SLOW_STEP_US=1000");
     let out = trrex(
         &[
             "simulate",
@@ -228,7 +228,7 @@ fn a_timeout_stops_a_slow_run_at_a_communication_point() {
             "--input",
             "u=1",
             "--stop-time",
-            "1e6",
+            "1e4",
             "--step",
             "1",
             "--out",
@@ -243,7 +243,7 @@ fn a_timeout_stops_a_slow_run_at_a_communication_point() {
     );
     let got = rows(&dir.path().join("slow.csv"));
     let (t_last, y_last) = *got.last().unwrap();
-    assert!(got.len() > 1 && t_last < 1e6, "{} rows", got.len());
+    assert!(got.len() > 1 && t_last < 1e4, "{} rows", got.len());
     assert_eq!(y_last, t_last, "y = t in the last row kept");
     assert!(
         line.contains(&format!("stopped at t = {t_last} s")),

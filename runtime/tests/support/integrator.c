@@ -16,6 +16,7 @@
  *   -DCRASH_AT_STEP=n    writes through a NULL pointer (SIGSEGV)
  *   -DHANG_AT_STEP=n     never returns (waits in pause())
  *   -DERROR_AT_STEP=n    returns fmi2Error, -DFATAL_AT_STEP=n returns fmi2Fatal (both logged)
+ *   -DSLOW_STEP_US=n     sleeps n microseconds in every step (a slow model)
  *   -DDISCARD_AT_STEP=n  returns fmi2Discard once per process (a flag outside the FMU state,
  *                        so the step redone after fmi2SetFMUstate succeeds)
  * and -DCRASH_IF_K=x / -DHANG_IF_K=x to crash / hang only in an instance whose k is x (the
@@ -184,6 +185,9 @@ EXPORT fmi2Status fmi2DoStep(fmi2Component c, fmi2Real t, fmi2Real h, fmi2Boolea
 #endif
 #ifdef HANG_AT_STEP
     if (i->m.steps == HANG_AT_STEP && i->m.k == HANG_IF_K) for (;;) pause();
+#endif
+#ifdef SLOW_STEP_US
+    usleep(SLOW_STEP_US);
 #endif
 #ifdef ERROR_AT_STEP
     if (i->m.steps == ERROR_AT_STEP) { say(i, fmi2Error, "injected error at step", i->m.steps); return fmi2Error; }
