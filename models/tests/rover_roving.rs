@@ -258,3 +258,59 @@ fn the_suspension_spreads_the_load_better_than_fixed_legs_on_a_bumpy_track() {
         "min load {active_min} N vs fixed {fixed_min} N"
     );
 }
+
+#[test]
+fn above_its_slip_limit_the_braked_rover_slides_and_below_it_holds() {
+    let mut r = rover(GroundShape::Flat);
+    run(&mut r, 3.0, 0.1, |_| {});
+    let lim = trrex_models::rover::limits::static_limits(&mut r);
+    let deg = f64::to_degrees;
+    println!(
+        "static limits: uphill tip {:.1} deg, downhill tip {:.1} deg, cross-slope tip {:.1} deg, slip {:.2} deg (centre of mass {:.3} m up)",
+        deg(lim.uphill_tip),
+        deg(lim.downhill_tip),
+        deg(lim.cross_slope_tip),
+        deg(lim.slip),
+        lim.com_height
+    );
+    assert!((lim.slip - 0.15f64.atan()).abs() < 1e-12);
+    assert!(
+        (lim.uphill_tip - lim.downhill_tip).abs() < 1e-3,
+        "front and rear alike"
+    );
+    assert_eq!(
+        lim.governing(),
+        lim.slip,
+        "on mu_s 0.15 it slides before it tips"
+    );
+    let three = 3f64.to_radians();
+    for (grade, slides) in [(lim.slip - three, false), (lim.slip + three, true)] {
+        let cfg = RovingConfig::new(mars(), GroundShape::Slope { grade });
+        let mut r = Roving::new(cfg, 0.0, 0.0, 0.0).unwrap();
+        run(&mut r, 1.0, 0.1, |_| {});
+        let a = r.outputs();
+        run(&mut r, 5.0, 0.1, |_| {});
+        let o = r.outputs();
+        let down = (a.position[0] - o.position[0]) / grade.cos();
+        let speed = o.velocity.iter().map(|v| v * v).sum::<f64>().sqrt();
+        println!(
+            "braked on {:.2} deg: slid {down:.4} m down in 4 s, now at {speed:.4} m/s",
+            deg(grade)
+        );
+        if slides {
+            assert!(
+                down > 1.0 && speed > 0.4,
+                "it should slide on {} deg",
+                deg(grade)
+            );
+        } else {
+            // The stiction law is regularised (viscous below v_s = 0.05 m/s): "holding" is a
+            // creep well below v_s.
+            assert!(
+                speed < 0.025 && down < 0.1,
+                "it should hold on {} deg",
+                deg(grade)
+            );
+        }
+    }
+}

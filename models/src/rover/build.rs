@@ -3,6 +3,7 @@
 //! ground, and the joint actuators (see [`super`] for frames, signs and the choice of legs).
 
 use super::hip::SeriesElasticJoint;
+use super::motor::WheelMotor;
 use super::params::RovingConfig;
 use crate::contact::NormalLaw;
 use crate::multibody::elements::{JointActuator, WheelContact};
@@ -64,7 +65,7 @@ pub struct Indices {
     pub leg_actuator: [usize; WHEELS],
     /// Adapter actuators.
     pub steer_actuator: [usize; WHEELS],
-    /// Wheel motors.
+    /// Wheel motors ([`WheelMotor`]).
     pub motor: [usize; WHEELS],
     /// Hip yaw and pitch elements.
     pub hip_joint: [usize; 2],
@@ -249,9 +250,13 @@ pub fn build(
         let mut a = JointActuator::new(&mb.tree, adapter[k], s.leg.steer_max_torque);
         (a.kp, a.kd) = (s.leg.steer_kp, s.leg.steer_kd);
         steer_actuator[k] = mb.add(Box::new(a));
-        let mut a = JointActuator::new(&mb.tree, wheel[k], s.wheel.max_torque);
-        a.kd = s.wheel.speed_gain;
-        motor[k] = mb.add(Box::new(a));
+        motor[k] = mb.add(Box::new(WheelMotor::new(
+            &mb.tree,
+            wheel[k],
+            s.wheel.angle_gain,
+            s.wheel.speed_gain,
+            s.wheel.max_torque,
+        )));
     }
     let hip_joint = [1, 2].map(|body| {
         mb.add(Box::new(SeriesElasticJoint::new(

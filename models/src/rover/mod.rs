@@ -56,9 +56,12 @@
 //!   `F_N = k pᵉ + c(p) ṗ` (never pulling), stiction-transition friction with the terrain's
 //!   `mu_s` (static) and `mu_k` (kinetic) reached at `v_s` and `v_d`, optional rolling
 //!   resistance; the wheel load `wheel[k].load` is the sum of its contact points' normal forces.
-//! - **Wheel motors**: `τ = clamp(K_ω (ω* − ω), ±τ_max)` with `ω* = clamp(v ρ_k/(r ρ_hip),
-//!   ±ω_max)`: the drive speed scaled by each wheel's distance from the turn centre over the
-//!   hip's (1 driving straight).
+//! - **Wheel motors** ([`motor`]): a servo on the spin angle following a reference that turns
+//!   at `ω* = clamp(v ρ_k/(r ρ_hip), ±ω_max)` — the drive speed scaled by each wheel's distance
+//!   from the turn centre over the hip's (1 driving straight) — `τ = clamp(K_θ (θ_ref − θ) +
+//!   K_ω (ω* − ω), ±τ_max)`; at zero speed it is a holding brake.
+//! - **Static slope limits** ([`limits`]): tip-over about the support polygon and the braked
+//!   slip limit `atan μ_s`, as the tracked-vehicle paper computes them.
 //! - **Leg and adapter actuators**: PD to their targets, torque-limited
 //!   ([`crate::multibody::elements::JointActuator`]).
 //! - **Hip**: series-elastic, `τ = −k (θ − θ_a) − c θ̇` ([`hip`]).
@@ -70,8 +73,9 @@
 //!   more than the mean `F̄` is raised, one carrying less lowered. `Σ (F_k − F̄) = 0`, so the
 //!   legs' mean target is unchanged (the ride height holds) unless a limit is reached. The loop
 //!   gain against the contact stiffness, `K_s k ℓ sin σ h`, must stay below 1 for the sampled
-//!   loop to be stable (0.025 with the shipped values). Off: the targets return to zero at the
-//!   rate limit (fixed legs).
+//!   loop to be stable (0.375 with the shipped 0.006 rad/(N s), 1e5 N/m, 0.25 m, 2.5 ms; at
+//!   0.002 the legs lagged the study track's bumps and a wheel lifted). Off: the targets return
+//!   to zero at the rate limit (fixed legs).
 //! - **Crab steering**: every adapter turns to the crab angle, rate-limited.
 //! - **Turning by the hip**: the hip yaw command γ bends the rover; its two side axles meet at
 //!   the turn centre `(a, a / tan(γ/2))` about the hip in each half's frame (`a` the hip-to-axle
@@ -92,6 +96,8 @@
 
 pub mod build;
 pub mod hip;
+pub mod limits;
+pub mod motor;
 pub mod params;
 pub mod sim;
 pub mod terrain;

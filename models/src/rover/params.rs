@@ -46,7 +46,9 @@ pub struct WheelParams {
     pub max_torque: f64,
     /// Motor speed limit (rad/s).
     pub max_speed: f64,
-    /// Speed-loop gain (N m s/rad).
+    /// Servo angle gain (N m/rad).
+    pub angle_gain: f64,
+    /// Servo speed gain (N m s/rad).
     pub speed_gain: f64,
 }
 
@@ -195,6 +197,7 @@ impl RovingSet {
             }
         }
         let non_negative = [
+            ("wheel.angle_gain", w.angle_gain),
             ("leg.kd", l.kd),
             ("leg.steer_kd", l.steer_kd),
             ("hip.damping", h.damping),

@@ -12,6 +12,7 @@
 
 use super::build::{self, Indices, Role, WHEELS, WHEEL_LAYOUT};
 use super::hip::SeriesElasticJoint;
+use super::motor::WheelMotor;
 use super::params::RovingConfig;
 use crate::integrate::dynamic::{DynSystem, Rk4Dyn};
 use crate::multibody::elements::{JointActuator, WheelContact};
@@ -43,7 +44,10 @@ struct Control {
     leg_target: [f64; WHEELS],
     steer_target: [f64; WHEELS],
     wheel_rate: [f64; WHEELS],
-    /// Hip actuator angle at the last sample, rate, and that sample's time (yaw, pitch).
+    /// Wheel servo reference angles at the last sample (rad).
+    wheel_ref: [f64; WHEELS],
+    /// Hip actuator angle at the last sample, rate (yaw, pitch), and that sample's time (also
+    /// the wheel servos').
     hip_rest: [f64; 2],
     hip_rate: [f64; 2],
     hip_t0: f64,
@@ -327,6 +331,12 @@ impl Roving {
             let now = self.control.steer_target[k];
             self.control.steer_target[k] = now + (want - now).clamp(-steer_step, steer_step);
             let w = c.drive_speed * ratio[k] / set.wheel.radius;
+            // The servo's reference carries on from where it was, within the angle error the
+            // torque limit can hold (no wind-up while a wheel slips or stalls).
+            let m: &WheelMotor = self.sys.mb.element(self.idx.motor[k]).expect("motor");
+            let theta = y[m.q];
+            let e_max = set.wheel.max_torque / set.wheel.angle_gain;
+            self.control.wheel_ref[k] = m.reference_at(t).clamp(theta - e_max, theta + e_max);
             self.control.wheel_rate[k] = w.clamp(-set.wheel.max_speed, set.wheel.max_speed);
         }
         // Hip: the actuators move toward the commands, rate- and torque-limited.
@@ -392,8 +402,10 @@ impl Roving {
             a.target = c.leg_target[k];
             let a: &mut JointActuator = mb.element_mut(idx.steer_actuator[k]).expect("steer");
             a.target = c.steer_target[k];
-            let a: &mut JointActuator = mb.element_mut(idx.motor[k]).expect("motor");
-            a.target_rate = c.wheel_rate[k];
+            let m: &mut WheelMotor = mb.element_mut(idx.motor[k]).expect("motor");
+            m.reference = c.wheel_ref[k];
+            m.rate = c.wheel_rate[k];
+            m.t0 = c.hip_t0;
         }
         for a in 0..2 {
             let j: &mut SeriesElasticJoint = mb.element_mut(idx.hip_joint[a]).expect("hip");
