@@ -10,6 +10,7 @@
 //! `fmi2Reset` recovers.
 
 use crate::logger::{Category, Logger, Outbox};
+use crate::lookup::VrIndex;
 use crate::model::{FmuModel, StepOutcome};
 use crate::resources::parse_resource_location;
 use crate::types::{fmi2CallbackFunctions, Fmi2Status, Fmi2StatusKind};
@@ -171,8 +172,8 @@ pub struct Instance<M: FmuModel> {
     resources: Option<PathBuf>,
     model: M,
     clock: Clock,
-    /// (value reference, position in the table), sorted: binary search per access.
-    index: Vec<(u32, usize)>,
+    /// Value reference → position in the table (one indexed load per access).
+    index: VrIndex,
     /// Strings handed out by the last `fmi2GetString` (valid until the next call).
     strings: Vec<CString>,
     /// Handles of the FMU states this instance made and has not freed: `fmi2FreeInstance`
@@ -238,12 +239,7 @@ impl<M: FmuModel> Instance<M> {
             }
         };
         let model = M::instantiate(resources.as_deref()).map_err(fail)?;
-        let mut index: Vec<(u32, usize)> = M::variables()
-            .iter()
-            .enumerate()
-            .map(|(i, v)| (v.vr, i))
-            .collect();
-        index.sort_unstable();
+        let index = VrIndex::new(M::variables());
         Ok(Self {
             logger,
             guid: want,
@@ -421,8 +417,7 @@ impl<M: FmuModel> Instance<M> {
         vr: u32,
         ty: VarType,
     ) -> Result<&'static Variable, Fmi2Status> {
-        let found = self.index.binary_search_by_key(&vr, |&(r, _)| r);
-        let Ok(i) = found.map(|k| self.index[k].1) else {
+        let Some(i) = self.index.position(vr) else {
             return Err(self.fail(
                 Fmi2Status::ERROR,
                 function,

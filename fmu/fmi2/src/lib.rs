@@ -12,6 +12,7 @@
 //! - [`xml`] — modelDescription.xml and the GUID generated from them.
 //! - [`model`] — the [`FmuModel`] trait.
 //! - [`instance`] — one instance: state machine, argument checks, time, FMU states.
+//! - [`lookup`] — value reference → variable, the index every get and set goes through.
 //! - [`exports`] — pointer handling and `catch_unwind` around every call.
 //! - [`handles`] — the table of live instances and FMU states behind the opaque handles.
 //! - [`resources`], [`logger`] — resource location URIs, the importer's logger.
@@ -69,6 +70,7 @@ pub mod handles;
 pub mod importer;
 pub mod instance;
 pub mod logger;
+pub mod lookup;
 pub mod model;
 pub mod resources;
 #[cfg(feature = "capture")]
