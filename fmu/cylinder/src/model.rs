@@ -28,7 +28,7 @@ use crate::params::{Override, ParamLayers};
 use crate::physics;
 use crate::variables::{self, vr};
 use serde::{Deserialize, Serialize};
-use std::cell::Cell;
+use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 use trrex_fmi2::{DefaultExperiment, FmuModel, ModelInfo, StepOutcome, Variable};
 use trrex_models::cylinder::{Outputs, Parts, Simulation};
@@ -61,7 +61,7 @@ pub struct CylinderFmu {
     /// kinematics or energy; one computation per group and communication point however many
     /// variables are read).
     #[serde(skip)]
-    cache: Cell<Cached>,
+    cache: RefCell<Cached>,
     /// Monitors already reported under logEvents: slip, interference, stall.
     reported: [bool; 3],
 }
@@ -88,18 +88,27 @@ impl CylinderFmu {
         }
     }
 
-    /// The outputs with (at least) the group `need` computed.
-    fn outputs(&self, var: &Variable, need: Parts) -> Result<Outputs, String> {
+    /// `pick` applied to the outputs with (at least) the group `need` computed, read in place
+    /// (the cache is not copied out: one value per call is all an `fmi2Get*` wants).
+    fn output<T>(
+        &self,
+        var: &Variable,
+        need: Parts,
+        pick: impl FnOnce(&Outputs) -> T,
+    ) -> Result<T, String> {
         match (&self.sim, &self.build_error) {
             (Some(sim), _) => {
-                let mut c = self.cache.get();
-                let have = c.have.unwrap_or(Parts::NONE);
-                if c.have.is_none() || !have.contains(need) {
-                    physics::fill_outputs(sim, need, &mut c.outputs);
-                    c.have = Some(have | need);
-                    self.cache.set(c);
+                {
+                    let c = self.cache.borrow();
+                    if c.have.is_some_and(|have| have.contains(need)) {
+                        return Ok(pick(&c.outputs));
+                    }
                 }
-                Ok(c.outputs)
+                let mut c = self.cache.borrow_mut();
+                let have = c.have.unwrap_or(Parts::NONE);
+                physics::fill_outputs(sim, need, &mut c.outputs);
+                c.have = Some(have | need);
+                Ok(pick(&c.outputs))
             }
             (None, Some(e)) => Err(format!("`{}` is not available: {e}", var.name)),
             (None, None) => Err(format!(
@@ -169,7 +178,7 @@ impl FmuModel for CylinderFmu {
             sim: None,
             start_time: 0.0,
             build_error: None,
-            cache: Cell::default(),
+            cache: RefCell::default(),
             reported: [false; 3],
         })
     }
@@ -185,23 +194,26 @@ impl FmuModel for CylinderFmu {
         if let Some(j) = leg(var.vr, vr::LEG_CMD) {
             return Ok(self.leg_cmd[j]);
         }
-        let o = self.outputs(var, real_part(var.vr))?;
-        if let Some(j) = leg(var.vr, vr::LEG_GAMMA) {
-            return Ok(o.gamma[j]);
-        }
-        if let Some(j) = leg(var.vr, vr::LEG_GAMMA_DOT) {
-            return Ok(o.gamma_dot[j]);
-        }
-        Ok(match var.vr {
-            vr::THETA => o.theta,
-            vr::OMEGA => o.omega,
-            vr::X => o.x,
-            vr::F_N => o.f_n,
-            vr::F_FR => o.f_fr,
-            vr::SLIP_RATIO => o.slip_ratio,
-            vr::ENERGY => o.energy,
-            _ => return Err(format!("`{}` is not a Real of trrex_cylinder", var.name)),
-        })
+        let r = var.vr;
+        let value = self.output(var, real_part(r), |o| {
+            if let Some(j) = leg(r, vr::LEG_GAMMA) {
+                return Some(o.gamma[j]);
+            }
+            if let Some(j) = leg(r, vr::LEG_GAMMA_DOT) {
+                return Some(o.gamma_dot[j]);
+            }
+            Some(match r {
+                vr::THETA => o.theta,
+                vr::OMEGA => o.omega,
+                vr::X => o.x,
+                vr::F_N => o.f_n,
+                vr::F_FR => o.f_fr,
+                vr::SLIP_RATIO => o.slip_ratio,
+                vr::ENERGY => o.energy,
+                _ => return None,
+            })
+        })?;
+        value.ok_or_else(|| format!("`{}` is not a Real of trrex_cylinder", var.name))
     }
 
     fn set_real(&mut self, var: &Variable, value: f64) -> Result<(), String> {
@@ -227,7 +239,7 @@ impl FmuModel for CylinderFmu {
                 let sim = self
                     .sim
                     .as_ref()
-                    .ok_or_else(|| self.outputs(var, Parts::NONE).unwrap_err())?;
+                    .ok_or_else(|| self.output(var, Parts::NONE, |_| ()).unwrap_err())?;
                 i32::try_from(physics::rhs_evaluations(sim)).unwrap_or(i32::MAX)
             }
             _ => {
@@ -255,13 +267,14 @@ impl FmuModel for CylinderFmu {
         } else {
             Parts::NONE
         };
-        let o = self.outputs(var, need)?;
-        Ok(match var.vr {
-            vr::SLIPPING => o.slipping,
-            vr::INTERFERENCE => o.interference,
-            vr::STALLED => o.stalled,
-            _ => return Err(format!("`{}` is not a Boolean of trrex_cylinder", var.name)),
-        })
+        let r = var.vr;
+        let value = self.output(var, need, |o| match r {
+            vr::SLIPPING => Some(o.slipping),
+            vr::INTERFERENCE => Some(o.interference),
+            vr::STALLED => Some(o.stalled),
+            _ => None,
+        })?;
+        value.ok_or_else(|| format!("`{}` is not a Boolean of trrex_cylinder", var.name))
     }
 
     fn set_boolean(&mut self, var: &Variable, value: bool) -> Result<(), String> {
