@@ -16,6 +16,15 @@
 //! name and kind from the central directory (nothing is inflated) and inflates only
 //! `modelDescription.xml`, into memory. The binaries are never decompressed and nothing is
 //! written to disk, so inspecting an FMU costs a few milliseconds whatever its size.
+//!
+//! [`ExtractedFmu::open_for_loading`] is what `trrex` itself uses to load an FMU: the same
+//! checks of every entry from the central directory, the model description read into memory,
+//! and only what loading needs written to disk — this platform's `binaries/<platform>/` and
+//! `resources/` (not the binaries of other platforms, `documentation/`, `sources/` or the model
+//! description). Inflating the binary is most of a short run's start-up, so each file is
+//! inflated straight into one write-buffer of its size (a handful of system calls instead of
+//! one per 8 KiB). [`ExtractedFmu::open`] extracts everything (what the conformance suite
+//! inspects).
 
 use std::fs::{self, File, OpenOptions};
 use std::io::{self, Read, Write};
@@ -53,6 +62,8 @@ impl Default for Limits {
 pub struct ExtractedFmu {
     dir: tempfile::TempDir,
     archive: PathBuf,
+    /// The text of `modelDescription.xml` when it was read into memory instead of extracted.
+    model_description: Option<String>,
 }
 
 impl ExtractedFmu {
@@ -82,6 +93,44 @@ impl ExtractedFmu {
         Ok(Self {
             dir,
             archive: archive.to_path_buf(),
+            model_description: None,
+        })
+    }
+
+    /// What loading `archive` needs, with the default [`Limits`]: every entry checked, the
+    /// model description read into memory, only this platform's binaries and the resources
+    /// extracted ([`needed_for_loading`]).
+    pub fn open_for_loading(archive: &Path) -> Result<Self, FmuError> {
+        Self::open_for_loading_with_limits(archive, Limits::default())
+    }
+
+    /// [`ExtractedFmu::open_for_loading`] with explicit limits. Every entry is checked from
+    /// the central directory first (name, link, encryption, method, declared size, as
+    /// extraction checks them), so an unsafe entry is refused even where it would not be
+    /// extracted; the extracted ones are held to the limits on the bytes actually inflated.
+    pub fn open_for_loading_with_limits(archive: &Path, limits: Limits) -> Result<Self, FmuError> {
+        let mut zip = open_zip(archive, &limits)?;
+        let listing = list_entries(&mut zip, archive, &limits)?;
+        let xml = read_model_description_entry(&mut zip, archive, &listing, &limits)?;
+        let dir = tempfile::Builder::new()
+            .prefix("trrex-fmu-")
+            .tempdir()
+            .map_err(|source| FmuError::Io {
+                path: std::env::temp_dir(),
+                source,
+            })?;
+        let mut total = 0u64;
+        for &i in &listing.needed {
+            let entry = zip.by_index(i).map_err(|e| FmuError::Zip {
+                path: archive.to_path_buf(),
+                reason: format!("entry #{i}: {e}"),
+            })?;
+            total += extract_entry(entry, dir.path(), &limits, total)?;
+        }
+        Ok(Self {
+            dir,
+            archive: archive.to_path_buf(),
+            model_description: Some(xml),
         })
     }
 
@@ -95,9 +144,17 @@ impl ExtractedFmu {
         &self.archive
     }
 
-    /// `<root>/modelDescription.xml`.
+    /// `<root>/modelDescription.xml` (extracted by [`ExtractedFmu::open`] only; see
+    /// [`ExtractedFmu::model_description_text`]).
     pub fn model_description_path(&self) -> PathBuf {
         self.root().join("modelDescription.xml")
+    }
+
+    /// The text of the model description when it was read into memory at opening
+    /// ([`ExtractedFmu::open_for_loading`]); `None` when it was extracted to
+    /// [`ExtractedFmu::model_description_path`].
+    pub fn model_description_text(&self) -> Option<&str> {
+        self.model_description.as_deref()
     }
 
     /// `<root>/resources` (it may not exist: FMUs without resources are legal).
@@ -118,6 +175,9 @@ impl ExtractedFmu {
     }
 }
 
+/// The largest write buffer of one extracted file, bytes.
+const WRITE_BUFFER_MAX: u64 = 4 << 20;
+
 /// The name of the model description at the archive's root.
 const MODEL_DESCRIPTION: &str = "modelDescription.xml";
 
@@ -135,8 +195,37 @@ pub fn read_model_description_with_limits(
     limits: Limits,
 ) -> Result<String, FmuError> {
     let mut zip = open_zip(archive, &limits)?;
+    let listing = list_entries(&mut zip, archive, &limits)?;
+    read_model_description_entry(&mut zip, archive, &listing, &limits)
+}
+
+/// What the central directory says, once every entry has passed the checks.
+struct Listing {
+    /// Index and size limit of `modelDescription.xml`, if the archive has one.
+    model_description: Option<(usize, u64)>,
+    /// Indices of the entries loading needs ([`needed_for_loading`]), in archive order.
+    needed: Vec<usize>,
+}
+
+/// Whether loading the FMU on this platform needs the entry at `relative`: this platform's
+/// binaries folder (the library and any it depends on) and the resources.
+pub fn needed_for_loading(relative: &Path) -> bool {
+    relative.starts_with("resources")
+        || relative.starts_with(Path::new("binaries").join(platform_dir()))
+}
+
+/// Checks every entry as extraction would, from the metadata alone (name, link, encryption,
+/// method, declared size against the limits); nothing is inflated.
+fn list_entries<R: Read + io::Seek>(
+    zip: &mut zip::ZipArchive<R>,
+    archive: &Path,
+    limits: &Limits,
+) -> Result<Listing, FmuError> {
     let mut declared = 0u64;
-    let mut found = None;
+    let mut listing = Listing {
+        model_description: None,
+        needed: Vec::new(),
+    };
     for i in 0..zip.len() {
         let entry = zip.by_index_raw(i).map_err(|e| FmuError::Zip {
             path: archive.to_path_buf(),
@@ -151,15 +240,28 @@ pub fn read_model_description_with_limits(
             .max_entry_bytes
             .min(limits.max_total_bytes.saturating_sub(declared));
         if entry.size() > entry_limit {
-            return Err(size_error(&shown, entry.size(), &limits, declared));
+            return Err(size_error(&shown, entry.size(), limits, declared));
         }
         declared += entry.size();
         if relative == Path::new(MODEL_DESCRIPTION) {
-            found = Some((i, entry_limit));
+            listing.model_description = Some((i, entry_limit));
+        } else if needed_for_loading(&relative) {
+            listing.needed.push(i);
         }
     }
-    let (index, limit) =
-        found.ok_or_else(|| FmuError::ModelDescription("missing from the FMU archive".into()))?;
+    Ok(listing)
+}
+
+/// Inflates `modelDescription.xml` into memory, within its limit.
+fn read_model_description_entry<R: Read + io::Seek>(
+    zip: &mut zip::ZipArchive<R>,
+    archive: &Path,
+    listing: &Listing,
+    limits: &Limits,
+) -> Result<String, FmuError> {
+    let (index, limit) = listing
+        .model_description
+        .ok_or_else(|| FmuError::ModelDescription("missing from the FMU archive".into()))?;
     let mut entry = zip.by_index(index).map_err(|e| FmuError::Zip {
         path: archive.to_path_buf(),
         reason: format!("{MODEL_DESCRIPTION}: {e}"),
@@ -167,7 +269,7 @@ pub fn read_model_description_with_limits(
     let mut bytes = Vec::new();
     copy_limited(&mut entry, &mut bytes, limit).map_err(|e| {
         if e.kind() == io::ErrorKind::FileTooLarge {
-            size_error(MODEL_DESCRIPTION, limit + 1, &limits, 0)
+            size_error(MODEL_DESCRIPTION, limit + 1, limits, 0)
         } else {
             FmuError::Zip {
                 path: archive.to_path_buf(),
@@ -246,7 +348,7 @@ fn extract_entry<R: Read>(
         })?;
     }
     // create_new: a duplicate entry name cannot silently overwrite an earlier file.
-    let mut out = OpenOptions::new()
+    let file = OpenOptions::new()
         .write(true)
         .create_new(true)
         .open(&target)
@@ -254,6 +356,10 @@ fn extract_entry<R: Read>(
             path: target.clone(),
             source,
         })?;
+    // A buffer of the declared size (capped: the size may lie), which `io::copy` inflates
+    // into directly: a binary of a few MiB is one write, not one per 8 KiB.
+    let capacity = entry.size().clamp(8 << 10, WRITE_BUFFER_MAX) as usize;
+    let mut out = io::BufWriter::with_capacity(capacity, file);
     let written = copy_limited(&mut entry, &mut out, entry_limit).map_err(|e| {
         if e.kind() == io::ErrorKind::FileTooLarge {
             size_error(&shown, entry_limit + 1, limits, total_so_far)
@@ -448,5 +554,113 @@ mod tests {
             &[("modelDescription.xml", XML.as_bytes().to_vec())],
         );
         assert!(read_model_description_with_limits(&only_xml, tiny).is_err());
+    }
+
+    /// Every file under `root`, relative, sorted.
+    fn files_under(root: &Path) -> Vec<String> {
+        let mut out = Vec::new();
+        let mut stack = vec![root.to_path_buf()];
+        while let Some(d) = stack.pop() {
+            for e in fs::read_dir(&d).unwrap().flatten() {
+                if e.file_type().unwrap().is_dir() {
+                    stack.push(e.path());
+                } else {
+                    let rel = e.path().strip_prefix(root).unwrap().to_path_buf();
+                    out.push(rel.display().to_string());
+                }
+            }
+        }
+        out.sort();
+        out
+    }
+
+    #[test]
+    fn loading_extracts_only_this_platforms_binaries_and_the_resources() {
+        let dir = tempfile::tempdir().unwrap();
+        let other = "binaries/win64/m.dll";
+        let path = archive(
+            dir.path(),
+            &[
+                ("modelDescription.xml", XML.as_bytes().to_vec()),
+                (BINARY, noise(50_000)),
+                ("binaries/linux64/libdep.so", noise(100)),
+                (other, noise(200_000)),
+                ("documentation/index.html", b"<html/>".to_vec()),
+                ("sources/model.c", b"int x;".to_vec()),
+                ("resources/a.toml", b"a = 1".to_vec()),
+                ("resources/sub/b.toml", b"b = 2".to_vec()),
+            ],
+        );
+        // The other platform's binary is corrupted: loading never inflates it.
+        let start = {
+            let mut zip = zip::ZipArchive::new(File::open(&path).unwrap()).unwrap();
+            let entry = zip.by_name(other).unwrap();
+            entry.data_start().unwrap()
+        };
+        let mut f = OpenOptions::new().write(true).open(&path).unwrap();
+        f.seek(SeekFrom::Start(start + 1000)).unwrap();
+        f.write_all(&[0xff; 4096]).unwrap();
+        drop(f);
+        assert!(ExtractedFmu::open(&path).is_err(), "extraction inflates it");
+        let fmu = ExtractedFmu::open_for_loading(&path).unwrap();
+        assert_eq!(
+            files_under(fmu.root()),
+            [
+                "binaries/linux64/libdep.so",
+                BINARY,
+                "resources/a.toml",
+                "resources/sub/b.toml"
+            ]
+        );
+        assert_eq!(fmu.model_description_text(), Some(XML));
+        assert_eq!(fs::read(fmu.binary_path("m")).unwrap(), noise(50_000));
+        assert_eq!(
+            fs::read(fmu.resources_dir().join("sub/b.toml")).unwrap(),
+            b"b = 2"
+        );
+        let root = fmu.root().to_path_buf();
+        drop(fmu);
+        assert!(!root.exists(), "{} left behind", root.display());
+    }
+
+    #[test]
+    fn loading_refuses_unsafe_entries_it_would_not_extract() {
+        let dir = tempfile::tempdir().unwrap();
+        for bad in [
+            "documentation/../../evil.html",
+            "/abs/doc.txt",
+            "sources\\m.c",
+        ] {
+            let path = archive(
+                dir.path(),
+                &[
+                    ("modelDescription.xml", XML.as_bytes().to_vec()),
+                    (BINARY, vec![1, 2, 3]),
+                    (bad, vec![1, 2, 3]),
+                ],
+            );
+            let err = ExtractedFmu::open_for_loading(&path).unwrap_err();
+            assert!(matches!(err, FmuError::UnsafeEntry { .. }), "{bad}: {err}");
+        }
+        // Declared sizes of entries it would not extract count against the limits too.
+        let path = archive(
+            dir.path(),
+            &[
+                ("modelDescription.xml", XML.as_bytes().to_vec()),
+                (BINARY, vec![0; 10]),
+                ("documentation/big.txt", vec![0; 5000]),
+            ],
+        );
+        let tight = Limits {
+            max_entry_bytes: 4000,
+            ..Limits::default()
+        };
+        let err = ExtractedFmu::open_for_loading_with_limits(&path, tight).unwrap_err();
+        assert!(err.to_string().contains("documentation/big.txt"), "{err}");
+        let path = archive(dir.path(), &[(BINARY, vec![0; 10])]);
+        let err = ExtractedFmu::open_for_loading(&path)
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains("missing"), "{err}");
     }
 }

@@ -111,16 +111,20 @@ struct FmuInner {
 }
 
 impl Fmu {
-    /// Extracts `path`, reads its model description and loads its binary for this platform.
+    /// Extracts what loading `path` needs (its binaries for this platform and its resources,
+    /// [`ExtractedFmu::open_for_loading`]), reads its model description and loads its binary.
     pub fn open(path: &Path) -> Result<Self, FmuError> {
-        let files = ExtractedFmu::open(path).map_err(|e| e.in_fmu(path, None))?;
+        let files = ExtractedFmu::open_for_loading(path).map_err(|e| e.in_fmu(path, None))?;
         let root = files.root().to_path_buf();
         Self::from_extracted(files).map_err(|e| e.in_fmu(path, Some(&root)))
     }
 
     /// Reads the model description of an already extracted FMU and loads its binary.
     pub fn from_extracted(files: ExtractedFmu) -> Result<Self, FmuError> {
-        let model_description = ModelDescription::from_path(&files.model_description_path())?;
+        let model_description = match files.model_description_text() {
+            Some(text) => ModelDescription::parse(text)?,
+            None => ModelDescription::from_path(&files.model_description_path())?,
+        };
         let binary = files.binary_path(&model_description.co_simulation.model_identifier);
         // SAFETY: the user chose to run this FMU; loading it runs its initialisers.
         let api = unsafe { Fmi2Api::load(&binary)? };
