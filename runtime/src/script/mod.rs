@@ -30,6 +30,28 @@
 //! Every error names the script file, line and column, e.g.
 //! `mission.rhai:12:5: unknown variable 'thetta'` (a compile error) or
 //! `mission.rhai:7:13: unknown FMU variable 'thetta'; close matches: theta [on_step at t = 0 s]`.
+//!
+//! # Speed of a callback, and why it is not under 1 µs
+//! A callback is a rhai `call_fn` of `on_step`: rhai walks the function's syntax tree, and
+//! each `sim.get`/`sim.set` is a method call it dispatches at run time (arguments evaluated
+//! into `Dynamic`s, the function resolved by hash, the native called through its boxed
+//! wrapper). On this machine calling an empty `on_step` costs about 0.4 µs and each native
+//! method call about 1 µs, so one get and one set cost 3-4 µs (target < 1 µs). Tried and not
+//! kept (session 4, side by side in one process, load average 6):
+//! - keeping rhai's evaluation state and function-resolution cache between callbacks (its
+//!   `internals` API: the callback evaluated as the statement `this.on_step(sim)` with one kept
+//!   `GlobalRuntimeState` and `Caches`). Natives are then found in the cache, but the method
+//!   call's dispatch costs more than the resolution it saves: 0.92 × the speed of `call_fn`
+//!   for one get and one set, 1.16 × for three gets, two sets and a branch, 0.47 × for an
+//!   empty callback.
+//! - The features that would cut the per-node cost give up what missions rely on:
+//!   `no_position` the line and column of every error, `unchecked` the operation and
+//!   call-depth limits. Optimisation level `Full` folds constants only, which a callback
+//!   reading the simulation has few of.
+//!
+//! Under 1 µs would take another execution model than rhai's tree walker (the commonest
+//! callback shapes compiled to native closures over the resolved handles, with their own
+//! error positions and operation counts), not a setting of rhai.
 
 mod api;
 mod diagnostics;
