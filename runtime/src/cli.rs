@@ -71,6 +71,15 @@ pub enum Command {
         /// Parent folder of the results (written to <OUT_DIR>/<name>/).
         #[arg(long, default_value = "target/trade")]
         out_dir: PathBuf,
+        /// The lunar rover FMU the missions run through [default: target/fmu/lunar_rover.fmu].
+        #[arg(long)]
+        fmu: Option<PathBuf>,
+        /// Coarse searches (speed steps of 0.3 m/s, four radii): a quick look, not the trade.
+        #[arg(long)]
+        quick: bool,
+        /// Threads for the simulations [default: every core].
+        #[arg(short, long)]
+        jobs: Option<usize>,
     },
     /// Run a parameter study (grid, zip, CSV or random cases, searches) in parallel, as
     /// shards, or as a Slurm array job; `trrex sweep merge` joins shard files.
@@ -194,11 +203,16 @@ fn dispatch(cli: Cli) -> Result<i32, MasterError> {
             spec,
             thesis_data,
             out_dir,
+            fmu,
+            quick,
+            jobs,
         } => {
             let opts = crate::trade::TradeOptions {
-                spec,
-                thesis_data,
-                out_dir,
+                fmu,
+                quick,
+                jobs,
+                progress: true,
+                ..crate::trade::TradeOptions::new(spec, thesis_data, out_dir)
             };
             let dir = crate::trade::run(&opts).map_err(MasterError::Config)?;
             println!("trrex trade: wrote {}", dir.display());

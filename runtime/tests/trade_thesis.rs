@@ -294,11 +294,7 @@ fn trade_writes_the_tables_report_and_ranking() {
         env!("CARGO_MANIFEST_DIR"),
         "/../scripts/lunar/trade.toml"
     ));
-    let opts = trrex::trade::TradeOptions {
-        spec: spec.clone(),
-        thesis_data: true,
-        out_dir: out.path().to_path_buf(),
-    };
+    let opts = trrex::trade::TradeOptions::new(spec.clone(), true, out.path().to_path_buf());
     let dir = trrex::trade::run(&opts).unwrap();
     assert_eq!(dir, out.path().join("thesis"));
     for f in ["raw.csv", "normalised.csv", "complexity.csv", "final.csv"] {
@@ -320,13 +316,17 @@ fn trade_writes_the_tables_report_and_ranking() {
     assert!(std::fs::read_to_string(dir.join("ranking.svg"))
         .unwrap()
         .contains("<svg"));
-    // Without --thesis-data the simulations are needed, which this build does not have.
+    // Without --thesis-data the simulations need the FMU: a missing one is named.
     let err = trrex::trade::run(&trrex::trade::TradeOptions {
         thesis_data: false,
+        fmu: Some(out.path().join("no_such.fmu")),
         ..opts
     })
     .unwrap_err();
-    assert!(err.contains("--thesis-data"), "{err}");
+    assert!(
+        err.contains("no_such.fmu") && err.contains("cargo xtask fmu"),
+        "{err}"
+    );
 }
 
 #[test]

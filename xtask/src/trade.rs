@@ -1,8 +1,9 @@
 //! `cargo xtask trade` — the lunar rover trade of the thesis (ch. 7-8) on figures of merit from
-//! **our own simulations**, run in process on the physics crate (`trrex_models::lunar::merit`),
-//! not through `lunar_rover.fmu` (that FMU is not built yet; `trrex trade` itself never links
-//! the physics, so its simulation path waits for the FMU). The decision analysis is the
-//! runtime's (`trrex::trade`), the same code `trrex trade --thesis-data` runs.
+//! **our own simulations**, run in process on the physics crate (`trrex_models::lunar::merit`);
+//! `trrex trade` runs the same missions through `lunar_rover.fmu` (`trrex::trade::simulate`,
+//! checked against these drivers by `tests/tests/trade.rs`). The decision analysis is the
+//! runtime's (`trrex::trade`), the same code `trrex trade --thesis-data` runs. This variant adds
+//! the per-DRM traces and the comparison with the thesis's figures.
 //!
 //! Every architecture runs in its own thread (the machine has two cores): DRM1 and DRM2
 //! critical-speed searches (their first run, at the nominal speed, gives the other figures),

@@ -274,11 +274,16 @@ impl LunarRoverFmu {
         })
     }
 
-    /// Hands the inputs to a running rover.
+    /// Hands changed inputs to a running rover and evaluates the outputs again: power, torques,
+    /// wheel loads and the marker's acceleration depend on the drive command directly, so an
+    /// output read after an input is set (before the next step) reflects the new input, as the
+    /// ModelStructure implies (its outputs list no dependencies: each depends on every input).
+    /// Only on a change, since a master sets every input at every communication point.
     fn drive(&mut self) {
         let drive = self.inputs.drive();
         if let Some(sim) = self.sim.get_mut() {
             sim.rover.set_drive(&drive);
+            sim.refresh();
         }
     }
 }
@@ -354,6 +359,7 @@ impl FmuModel for LunarRoverFmu {
             vr::MOTOR_WORK => o.motor_work,
             vr::DISSIPATED => o.dissipated,
             vr::ENERGY => o.energy,
+            vr::MASS => self.sim.for_read(var)?.rover.system.tree.mass(),
             vr::MIN_WHEEL_LOAD => {
                 let sim = self.sim.for_read(var)?;
                 o.wheel_load[..sim.rover.wheels.len()]
@@ -368,8 +374,11 @@ impl FmuModel for LunarRoverFmu {
     fn set_real(&mut self, var: &Variable, value: f64) -> Result<(), String> {
         let r = var.vr;
         if let Some(slot) = self.input_real(r) {
-            *slot = value;
-            self.drive();
+            // Bit patterns: a NaN set twice, or -0.0 after 0.0, still counts as a change.
+            if slot.to_bits() != value.to_bits() {
+                *slot = value;
+                self.drive();
+            }
             return Ok(());
         }
         let slot = self
@@ -409,6 +418,7 @@ impl FmuModel for LunarRoverFmu {
         match var.vr {
             vr::POSE => Ok(self.inputs.pose),
             vr::TIPPED => Ok(self.sim.for_read(var)?.tipped()),
+            vr::STEERED => Ok(self.sim.for_read(var)?.rover.steers()),
             _ => Err(Self::no_such(var, " Boolean")),
         }
     }
@@ -417,8 +427,10 @@ impl FmuModel for LunarRoverFmu {
         if var.vr != vr::POSE {
             return Err(format!("`{}` cannot be set", var.name));
         }
-        self.inputs.pose = value;
-        self.drive();
+        if self.inputs.pose != value {
+            self.inputs.pose = value;
+            self.drive();
+        }
         Ok(())
     }
 

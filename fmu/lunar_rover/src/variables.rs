@@ -57,11 +57,13 @@ pub mod vr {
     pub const DISSIPATED: u32 = 216;
     pub const ENERGY: u32 = 217;
     pub const MIN_WHEEL_LOAD: u32 = 218;
+    pub const MASS: u32 = 219;
     pub const WHEELS: u32 = 230;
     pub const MOTORS: u32 = 231;
     pub const JOINTS: u32 = 232;
     pub const RHS_EVALUATIONS: u32 = 233;
     pub const TIPPED: u32 = 240;
+    pub const STEERED: u32 = 241;
     /// `wheel[i+1].load` is `WHEEL_LOAD + i`.
     pub const WHEEL_LOAD: u32 = 300;
     /// `motor[i+1].torque` is `MOTOR_TORQUE + i`.
@@ -121,11 +123,13 @@ fn build() -> Vec<Variable> {
         real_output("dissipated", vr::DISSIPATED, "J", None, "energy dissipated by contact, friction, dampers and stops since initialization"),
         real_output("energy", vr::ENERGY, "J", None, "kinetic + gravitational + stored elastic energy (motor_work - dissipated - energy is constant up to the integration error)"),
         real_output("min_wheel_load", vr::MIN_WHEEL_LOAD, "N", None, "smallest normal load of the wheels"),
+        real_output("mass", vr::MASS, "kg", None, "total mass of the chosen architecture (every body of its description; the trade's mass criterion)"),
         int_output("wheels", vr::WHEELS, "wheels of the chosen architecture (entries of wheel[]; the rest read 0)"),
         int_output("motors", vr::MOTORS, "motors of the chosen architecture (entries of motor[]; the rest read 0)"),
         int_output("joints", vr::JOINTS, "one-degree-of-freedom joints of the chosen architecture (entries of joint[]; the rest read 0)"),
         int_output("rhs_evaluations", vr::RHS_EVALUATIONS, "right-hand-side evaluations of the RK4 integrator so far (saturates at the Integer range)"),
         bool_output("tipped", vr::TIPPED, "the core's roll or pitch is beyond 60 deg (the DRM failure criterion)"),
+        bool_output("steered", vr::STEERED, "the architecture steers its wheels (double Ackermann: RB, HBD; chi unused) rather than skidding (2BG, 4WA)"),
     ];
     for i in 0..WHEELS {
         t.push(real_output(

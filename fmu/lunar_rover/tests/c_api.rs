@@ -54,10 +54,20 @@ fn every_architecture_stands_with_its_weight_on_its_wheels() {
         let wheels = int(c, vr::WHEELS) as u32;
         let loads: Vec<f64> = (0..wheels).map(|i| real(c, vr::WHEEL_LOAD + i)).collect();
         let unused = real(c, vr::WHEEL_LOAD + wheels.min(5));
-        let weight = {
-            let d = builtin(name).unwrap().unwrap();
-            d.tree().unwrap().mass() * d.rover.gravity
-        };
+        let d = builtin(name).unwrap().unwrap();
+        let mass = d.tree().unwrap().mass();
+        assert_eq!(
+            real(c, vr::MASS),
+            mass,
+            "{name}: the mass output is the description's"
+        );
+        let steers = ["RB", "HBD"].contains(name);
+        assert_eq!(
+            boolean(c, vr::STEERED),
+            steers,
+            "{name}: steered or skid-steered"
+        );
+        let weight = mass * d.rover.gravity;
         let sum: f64 = loads.iter().sum();
         eprintln!("{name}: loads {loads:.1?} N, sum {sum:.2} N, weight {weight:.2} N");
         assert!(
@@ -111,6 +121,26 @@ fn driving_through_the_fmu_equals_driving_the_model() {
         "it drove and turned left"
     );
     assert_eq!(through_fmu.map(f64::to_bits), directly.map(f64::to_bits));
+    unsafe { fmi2FreeInstance(c) };
+}
+
+#[test]
+fn outputs_read_after_an_input_is_set_reflect_it() {
+    let log = Log::default();
+    let c = rover(&log, 1, 3);
+    let mut t = 0.0;
+    run(c, &mut t, 1.0);
+    let standing = real(c, vr::POWER);
+    assert!(standing.abs() < 1.0, "RB stands: {standing} W");
+    assert_eq!(set_real(c, vr::SPEED, 0.5), Fmi2Status::OK);
+    let commanded = real(c, vr::POWER);
+    assert!(
+        commanded > 5.0,
+        "the traction motors' power after the speed command, before a step: {commanded} W"
+    );
+    // The same command again changes nothing (and evaluates nothing).
+    assert_eq!(set_real(c, vr::SPEED, 0.5), Fmi2Status::OK);
+    assert_eq!(real(c, vr::POWER), commanded);
     unsafe { fmi2FreeInstance(c) };
 }
 

@@ -2,18 +2,24 @@
 //! merit per design reference mission, row normalisation, the AHP complexity matrices, the
 //! final ranking — written as CSV tables, a Markdown report and an SVG ranking.
 //!
-//! This is decision analysis on numbers: the runtime never links the physics. The raw values
-//! come from the thesis's own tables (`--thesis-data`, shipped as
-//! `models/params/lunar/thesis_tables.toml`) — the figures of merit computed from
-//! `lunar_rover.fmu` runs are the other source the command is meant to have (not built yet:
-//! without `--thesis-data` the command says so and stops).
+//! The raw values come from one of two sources:
+//! - simulations (the default): every design reference mission and search of
+//!   [`campaign`] run through `lunar_rover.fmu` (`--fmu`, default
+//!   `target/fmu/lunar_rover.fmu`) by the master, the FMU driven through its C API as any
+//!   importer would (the runtime never links the physics); [`simulate`] holds the drivers,
+//!   failure criteria and figures of merit;
+//! - the thesis's own tables (`--thesis-data`, shipped as
+//!   `models/params/lunar/thesis_tables.toml`).
 //!
 //! Output in `<out>/<name>/` (default `target/trade/<name>/`): `raw.csv`, `normalised.csv`,
 //! `complexity.csv`, `final.csv` (each with the header `criterion,RB,2BG,4WA,HBD`; `final.csv`
-//! ends with the row `score`, 0-10), `report.md` and `ranking.svg`.
+//! ends with the row `score`, 0-10), `report.md` and `ranking.svg`; from simulations also
+//! `runs.csv` (every run and how it ended).
 
 pub mod ahp;
+pub mod campaign;
 pub mod report;
+pub mod simulate;
 pub mod spec;
 
 use ahp::{normalise, pairwise, Normalised, Pairwise, Polarity};
@@ -177,30 +183,118 @@ pub struct TradeOptions {
     pub thesis_data: bool,
     /// Parent of the output folder (default `target/trade`).
     pub out_dir: PathBuf,
+    /// The lunar rover FMU for the simulations (default [`default_fmu`]).
+    pub fmu: Option<PathBuf>,
+    /// Coarse searches (a quick look, not the trade).
+    pub quick: bool,
+    /// Threads for the simulations (default: every core).
+    pub jobs: Option<usize>,
+    /// Show progress on stderr.
+    pub progress: bool,
+}
+
+impl TradeOptions {
+    /// The trade `spec` on the thesis data (`thesis_data`) or simulations, written under
+    /// `out_dir`, everything else by default.
+    pub fn new(spec: PathBuf, thesis_data: bool, out_dir: PathBuf) -> Self {
+        Self {
+            spec,
+            thesis_data,
+            out_dir,
+            fmu: None,
+            quick: false,
+            jobs: None,
+            progress: false,
+        }
+    }
+}
+
+/// `target/fmu/lunar_rover.fmu` of the workspace this binary was built in, if it exists there,
+/// else the same path relative to the current directory.
+pub fn default_fmu() -> PathBuf {
+    let built = Path::new(env!("CARGO_MANIFEST_DIR")).join("../target/fmu/lunar_rover.fmu");
+    if built.exists() {
+        built
+    } else {
+        PathBuf::from("target/fmu/lunar_rover.fmu")
+    }
 }
 
 /// Runs `trrex trade`; returns the output folder.
 pub fn run(opts: &TradeOptions) -> Result<PathBuf, String> {
     let spec = TradeSpec::load(&opts.spec)?;
-    if !opts.thesis_data {
-        return Err(
-            "running the design reference missions through lunar_rover.fmu is not available in this build; \
-             use --thesis-data to run the decision analysis on the thesis's own tables"
-                .into(),
-        );
-    }
-    let data = TradeSpec::thesis();
-    let result = analyse(&spec, &data)?;
     let name = spec.name.clone().unwrap_or_else(|| "trade".into());
     let dir = opts.out_dir.join(&name);
+    if opts.thesis_data {
+        let result = analyse(&spec, &TradeSpec::thesis())?;
+        std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+        write_all(
+            &dir,
+            &spec,
+            &result,
+            "the thesis's raw tables (--thesis-data)",
+        )?;
+        return Ok(dir);
+    }
+    let started = std::time::Instant::now();
+    let fmu_path = opts.fmu.clone().unwrap_or_else(default_fmu);
+    let fmu = crate::fmi::instance::Fmu::open(&fmu_path).map_err(|e| {
+        format!("{e} (the simulations need lunar_rover.fmu: `cargo xtask fmu` builds it; --thesis-data runs on the thesis's tables)")
+    })?;
+    let settings = campaign::Settings::new(opts.quick);
+    let jobs = opts
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let show = opts.progress;
+    let progress = move |done: usize, total: usize| {
+        if show {
+            eprintln!(
+                "trrex trade: {done}/{total} searches done, {:.0} s",
+                started.elapsed().as_secs_f64()
+            );
+        }
+    };
+    let sims = campaign::run(&fmu, &spec.architectures, &settings, jobs, &progress)?;
+    let data = simulated_data(&spec, &sims)?;
+    let result = analyse(&spec, &data)?;
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    write_all(
-        &dir,
-        &spec,
-        &result,
-        "the thesis's raw tables (--thesis-data)",
-    )?;
+    let source = format!(
+        "our own simulations through {} ({} searches)",
+        fmu_path.display(),
+        if opts.quick { "quick" } else { "full" }
+    );
+    write_all(&dir, &spec, &result, &source)?;
+    let w = |file: &str, text: String| {
+        std::fs::write(dir.join(file), text)
+            .map_err(|e| format!("{}: {e}", dir.join(file).display()))
+    };
+    let mut report = std::fs::read_to_string(dir.join("report.md"))
+        .map_err(|e| format!("{}: {e}", dir.join("report.md").display()))?;
+    report.push_str(&campaign::report_section(
+        &sims, &settings, opts.quick, started,
+    ));
+    w("report.md", report)?;
+    w("runs.csv", campaign::runs_csv(&sims))?;
     Ok(dir)
+}
+
+/// The simulated figures in the schema of the thesis tables (every criterion of the thesis's
+/// DRMs, the mass), for [`analyse`].
+pub fn simulated_data(spec: &TradeSpec, sims: &[campaign::Simulated]) -> Result<TradeSpec, String> {
+    let mut data = TradeSpec::thesis();
+    data.architectures = spec.architectures.clone();
+    for d in &mut data.drm {
+        for c in &mut d.criteria {
+            let values = sims
+                .iter()
+                .map(|s| s.figure(&d.name, &c.name))
+                .collect::<Option<Vec<f64>>>()
+                .ok_or_else(|| format!("no simulated figure {}.{}", d.name, c.name))?;
+            c.values = Some(values);
+        }
+    }
+    data.mass.values = Some(sims.iter().map(|s| s.mass).collect());
+    Ok(data)
 }
 
 /// Writes every output file of a trade into `dir`.
