@@ -663,4 +663,17 @@ fn slurm_jobs_are_written_and_submitted_with_a_dependency() {
     assert!(calls[0].starts_with("--parsable ") && calls[0].ends_with("array.sbatch"));
     assert!(calls[1].contains("--dependency=afterok:100") && calls[1].ends_with("merge.sbatch"));
     assert!(!out.exists(), "--slurm does not run the study here");
+    assert!(!array.contains("--isolate"), "{array}");
+    // `--isolate` given to the submitting command reaches the array tasks.
+    let o = output(
+        trrex()
+            .args(["sweep".as_ref(), os(&study), "--out".as_ref(), os(&out)])
+            .args(["--slurm", "--shards", "2", "--isolate"]),
+    );
+    assert!(o.status.success(), "{}", text(&o));
+    let array = std::fs::read_to_string(dir.join("res.slurm/array.sbatch")).unwrap();
+    assert!(
+        array.contains("--jobs \"${SLURM_CPUS_PER_TASK:-1}\" --isolate\n"),
+        "{array}"
+    );
 }

@@ -99,7 +99,7 @@ pub fn write_scripts(
         )
     };
     let array = format!(
-        "#!/bin/bash\n{}{}exec {} sweep {} --out {} --shard \"${{SLURM_ARRAY_TASK_ID}}/{tasks}\" \\\n    --jobs \"${{SLURM_CPUS_PER_TASK:-1}}\"\n",
+        "#!/bin/bash\n{}{}exec {} sweep {} --out {} --shard \"${{SLURM_ARRAY_TASK_ID}}/{tasks}\" \\\n    --jobs \"${{SLURM_CPUS_PER_TASK:-1}}\"{}\n",
         directives(&[
             format!("--job-name=trrex-{}", study.name),
             format!("--array=0-{}", tasks - 1),
@@ -116,6 +116,8 @@ pub fn write_scripts(
         sh(&trrex.to_string_lossy()),
         sh(&study_file.to_string_lossy()),
         sh(&out.to_string_lossy()),
+        // `--isolate` on the submitting command line (or `[study] isolate`) reaches the tasks.
+        if study.isolate { " --isolate" } else { "" },
     );
     let merge = format!(
         "#!/bin/bash\n{}{}exec {} sweep merge {} --out {} --shards {tasks}\n",
