@@ -106,6 +106,8 @@ fn agree(
             model.radial_error_rms(),
             "radial error",
         );
+        // The runtime's circle fit (Cramer's rule) against the physics crate's (nalgebra LU).
+        close(ours.path_radius(), model.path_radius(), "path radius");
     }
     let last = ours.samples.last().expect("samples");
     let model_last = model.samples.last().expect("samples");

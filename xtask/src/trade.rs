@@ -17,9 +17,10 @@ use anyhow::{anyhow, Context};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+use trrex::trade::compare::{comparison, Nominal, Summary};
 use trrex::trade::report::trace_svg;
 use trrex::trade::spec::TradeSpec;
-use trrex::trade::{analyse, write_all, TradeResult};
+use trrex::trade::{analyse, write_all};
 use trrex_models::lunar::merit::{self, Mission, Run};
 use trrex_models::lunar::{builtin, ARCHITECTURES};
 
@@ -96,6 +97,28 @@ struct Simulated {
 }
 
 impl Simulated {
+    /// What the report's comparison needs.
+    fn summary(&self, s: &Settings) -> Summary {
+        let failure = |r: &Run| match &r.outcome {
+            merit::Outcome::Completed => None,
+            merit::Outcome::Failed(w) => Some(w.clone()),
+        };
+        Summary {
+            name: self.name.clone(),
+            mass: self.mass,
+            steering_gain: self.circle.path_radius() / s.target_radius,
+            nominal: [
+                ("DRM1", &self.drm1),
+                ("DRM2", &self.drm2),
+                ("DRM3 circle", &self.circle),
+            ]
+            .iter()
+            .map(|(w, r)| (w.to_string(), r.speed, failure(r)))
+            .collect(),
+            notes: self.notes.clone(),
+        }
+    }
+
     /// The figure `drm.criterion` (names of `scripts/lunar/trade.toml`).
     fn figure(&self, drm: &str, criterion: &str) -> Option<f64> {
         let nominal = match drm {
@@ -258,8 +281,18 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
                   called directly, not lunar_rover.fmu)";
     write_all(&dir, &spec, &ours, source).map_err(|e| anyhow!(e))?;
     let mut report = std::fs::read_to_string(dir.join("report.md"))?;
+    let summaries: Vec<Summary> = sims.iter().map(|x| x.summary(&settings)).collect();
+    let nominal = Nominal {
+        drm1: settings.drm1.0,
+        drm2: settings.drm2.0,
+        radius: settings.target_radius,
+        drm3: settings.drm3_speed,
+    };
+    let footer = format!(
+        "Every run of every search is in `runs.csv`. Simulations: {wall:.0} s wall on this machine, all four architectures in parallel."
+    );
     report.push_str(&comparison(
-        &spec, &data, &ours, &thesis, &sims, &settings, wall,
+        &spec, &data, &ours, &thesis, &summaries, nominal, &footer,
     ));
     std::fs::write(dir.join("report.md"), report)?;
     std::fs::write(dir.join("runs.csv"), runs_csv(&sims))?;
@@ -363,149 +396,4 @@ fn traces(dir: &Path, sims: &[Simulated]) -> anyhow::Result<()> {
         }
     }
     Ok(())
-}
-
-/// The report's closing sections: our figures beside the thesis's, and why they differ.
-fn comparison(
-    spec: &TradeSpec,
-    data: &TradeSpec,
-    ours: &TradeResult,
-    thesis: &TradeResult,
-    sims: &[Simulated],
-    s: &Settings,
-    wall: f64,
-) -> String {
-    let thesis_data = TradeSpec::thesis();
-    let mut out = String::new();
-    let _ = writeln!(out, "\n## Our simulations beside the thesis\n");
-    let _ = writeln!(
-        out,
-        "Each cell is ours / the thesis's (Tables 7.1, 7.3, 7.5, 7.7). Nominal runs: DRM1 at {} m/s, DRM2 at {} m/s, DRM3 on a {} m circle at {} m/s.\n",
-        s.drm1.0, s.drm2.0, s.target_radius, s.drm3_speed
-    );
-    let names = &data.architectures;
-    let _ = writeln!(out, "| DRM | criterion | {} |", names.join(" | "));
-    let _ = writeln!(out, "|---|---|{}", "---|".repeat(names.len()));
-    for d in &spec.drm {
-        for c in &d.criteria {
-            let a = data.value(&d.name, &c.name).cloned().unwrap_or_default();
-            let b = thesis_data
-                .value(&d.name, &c.name)
-                .cloned()
-                .unwrap_or_default();
-            let cells: Vec<String> = a
-                .iter()
-                .zip(&b)
-                .map(|(x, y)| format!("{} / {}", fmt(*x), fmt(*y)))
-                .collect();
-            let _ = writeln!(
-                out,
-                "| {} | {} | {} |",
-                d.name,
-                c.label.clone().unwrap_or(c.name.clone()),
-                cells.join(" | ")
-            );
-        }
-    }
-    let masses: Vec<String> = sims
-        .iter()
-        .zip(thesis_data.mass.values.clone().unwrap_or_default())
-        .map(|(x, y)| format!("{} / {}", fmt(x.mass), fmt(y)))
-        .collect();
-    let _ = writeln!(out, "| - | MASS [kg] | {} |", masses.join(" | "));
-    let gains: Vec<String> = sims
-        .iter()
-        .map(|x| fmt(x.circle.path_radius() / s.target_radius))
-        .collect();
-    let _ = writeln!(
-        out,
-        "| DRM3 | steering gain (path radius / target radius; not a trade criterion) | {} |",
-        gains.join(" | ")
-    );
-    let _ = writeln!(out, "\nScores (0-10), ours / the thesis's:\n");
-    let _ = writeln!(out, "| level | {} |", names.join(" | "));
-    let _ = writeln!(out, "|---|{}", "---|".repeat(names.len()));
-    for ((drm, a), (_, b)) in ours.drms.iter().zip(&thesis.drms) {
-        let _ = writeln!(out, "| {drm} | {} |", pair(&a.scores, &b.scores));
-    }
-    let _ = writeln!(
-        out,
-        "| final | {} |",
-        pair(&ours.final_table.scores, &thesis.final_table.scores)
-    );
-    let rank = |r: &TradeResult| {
-        let mut idx: Vec<usize> = (0..r.architectures.len()).collect();
-        idx.sort_by(|&i, &j| r.final_table.scores[j].total_cmp(&r.final_table.scores[i]));
-        idx.iter()
-            .map(|&i| r.architectures[i].clone())
-            .collect::<Vec<_>>()
-            .join(" > ")
-    };
-    let _ = writeln!(
-        out,
-        "\nRanking: ours {}; the thesis's {}.\n",
-        rank(ours),
-        rank(thesis)
-    );
-    let _ = writeln!(out, "## How each nominal run ended\n");
-    for sim in sims {
-        for (what, r) in [
-            ("DRM1", &sim.drm1),
-            ("DRM2", &sim.drm2),
-            ("DRM3 circle", &sim.circle),
-        ] {
-            let _ = writeln!(
-                out,
-                "- {} {what} at {} m/s: {}",
-                sim.name,
-                r.speed,
-                match &r.outcome {
-                    merit::Outcome::Completed => "completed".to_string(),
-                    merit::Outcome::Failed(w) =>
-                        format!("failed ({w}); its figures cover the run up to the failure"),
-                }
-            );
-        }
-    }
-    let notes: Vec<&String> = sims.iter().flat_map(|x| &x.notes).collect();
-    if !notes.is_empty() {
-        let _ = writeln!(out, "\nSearches in which no run completed (scored with a stand-in value so the trade can normalise):\n");
-        for n in notes {
-            let _ = writeln!(out, "- {n}");
-        }
-    }
-    let _ = writeln!(out, "\nEvery run of every search is in `runs.csv`. Simulations: {wall:.0} s wall on this machine, all four architectures in parallel.\n");
-    out.push_str(REASONS);
-    out
-}
-
-/// Why our figures differ from the thesis's (kept with the code that produces them).
-const REASONS: &str = "## Why our numbers differ from the thesis's\n\n\
-- **The missions' geometry is partly ours.** The thesis's Figure 5.1-5.3 are not in its text: the DRM1 run-up and run-out (6 m each), the DRM2 block plan size and spacing, and the fillet radii are ours (`trrex_models::lunar::drm`). RMS figures average over the whole run, so run lengths change them.\n\
-- **Failure thresholds are ours.** The thesis names its failure modes (loss of traction, excessive deviation) but no thresholds; ours are 60° of roll or pitch, 0.5 m of sideways drift or 20° of heading on the straight missions, leaving [R/2, 2R] on a circle, and twice the nominal time plus 10 s (`trrex_models::lunar::merit`). Critical speeds and the minimum radius move with them.\n\
-- **The control laws are our reading.** Eq. 6.5's slippage term is written without units; we scale it as a fraction (0.5) of each wheel's friction-limited torque, which makes the speed loop proportional and soft. The pose laws level on a plane fitted to the wheel centres, and the PD gains are ours (the thesis gives none). A soft speed loop is also why skid steering turns far wider than commanded here: the wheel-speed differential the command asks for is not enforced against the lateral friction.\n\
-- **Friction transition.** The thesis gives no stiction or transition speeds; ours (0.05 and 0.15 m/s) are chosen for the integration step and their effect measured (`trrex_models::lunar` docs).\n\
-- **No motor dynamics.** Motors are ideal torque sources with a limit and the eq. 5.1 power; the thesis used representative catalogue motors whose R and K_t we do not know (ours are in the descriptions).\n\
-- **What agrees by construction:** the masses (Table 7.7) and the complexity matrices (Tables 7.9-7.12, judgement, taken from the thesis).\n";
-
-fn fmt(x: f64) -> String {
-    if !x.is_finite() {
-        return format!("{x}");
-    }
-    let a = x.abs();
-    if a >= 100.0 {
-        format!("{x:.1}")
-    } else if a >= 1.0 {
-        format!("{x:.2}")
-    } else {
-        format!("{x:.3}")
-    }
-}
-
-fn pair(a: &[f64], b: &[f64]) -> String {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| format!("{x:.2} / {y:.2}"))
-        .collect::<Vec<_>>()
-        .join(" | ")
 }

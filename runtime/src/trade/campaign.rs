@@ -93,6 +93,28 @@ pub struct Simulated {
 }
 
 impl Simulated {
+    /// What the report's comparison with the thesis needs.
+    pub fn summary(&self, s: &Settings) -> super::compare::Summary {
+        let failure = |r: &Run| match &r.outcome {
+            Outcome::Completed => None,
+            Outcome::Failed(w) => Some(w.clone()),
+        };
+        super::compare::Summary {
+            name: self.name.clone(),
+            mass: self.mass,
+            steering_gain: self.circle.path_radius() / s.target_radius,
+            nominal: [
+                ("DRM1", &self.drm1),
+                ("DRM2", &self.drm2),
+                ("DRM3 circle", &self.circle),
+            ]
+            .iter()
+            .map(|(w, r)| (w.to_string(), r.speed, failure(r)))
+            .collect(),
+            notes: self.notes.clone(),
+        }
+    }
+
     /// The figure `drm.criterion` (names of `scripts/lunar/trade.toml`).
     pub fn figure(&self, drm: &str, criterion: &str) -> Option<f64> {
         let nominal = match drm {
@@ -276,48 +298,23 @@ pub fn runs_csv(sims: &[Simulated]) -> String {
     s
 }
 
-/// The Markdown section `report.md` gets after the trade's tables: how the figures were made,
-/// every stand-in value, the wall time.
-pub fn report_section(
-    sims: &[Simulated],
-    settings: &Settings,
-    quick: bool,
-    wall: Instant,
-) -> String {
-    let mut s = String::new();
-    let _ = writeln!(s, "\n## How the figures were simulated\n");
-    let _ = writeln!(
-        s,
+/// How the runs were made, for the end of `report.md`.
+pub fn footer(sims: &[Simulated], settings: &Settings, quick: bool, started: Instant) -> String {
+    let runs: usize = sims.iter().map(|x| x.runs.len()).sum();
+    format!(
         "Every run went through `lunar_rover.fmu` (FMI 2.0 co-simulation, 20 ms communication \
-         steps), driven by `trrex` as any importer would drive it; see runtime/src/trade/simulate.rs \
-         for the drivers and failure criteria and runs.csv for every run and how it ended."
-    );
-    let _ = writeln!(
-        s,
-        "\nSearches ({}): DRM1 speeds {:?}, DRM2 {:?}, slip stability on the {} m circle {:?} \
-         (first, step, last m/s); radii {:?} m at {} m/s.",
+         steps), driven by `trrex` over the FMI C API as any importer would drive it \
+         (runtime/src/trade/simulate.rs: drivers and failure criteria); `runs.csv` lists every \
+         run and how it ended. Searches ({}): DRM1 speeds {:?}, DRM2 {:?}, slip stability on \
+         the {} m circle {:?} (first, step, last m/s); radii {:?} m at {} m/s. {runs} runs in \
+         {:.0} s of wall time.",
         if quick { "quick" } else { "full" },
         settings.drm1,
         settings.drm2,
         settings.target_radius,
         settings.slip,
         settings.radii,
-        settings.drm3_speed
-    );
-    let notes: Vec<&String> = sims.iter().flat_map(|x| &x.notes).collect();
-    if notes.is_empty() {
-        let _ = writeln!(s, "\nEvery search found its value.");
-    } else {
-        let _ = writeln!(s, "\nStand-in values (no run of the search completed):\n");
-        for n in notes {
-            let _ = writeln!(s, "- {n}");
-        }
-    }
-    let runs: usize = sims.iter().map(|x| x.runs.len()).sum();
-    let _ = writeln!(
-        s,
-        "\n{runs} runs in {:.0} s of wall time.",
-        wall.elapsed().as_secs_f64()
-    );
-    s
+        settings.drm3_speed,
+        started.elapsed().as_secs_f64()
+    )
 }

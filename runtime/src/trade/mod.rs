@@ -14,10 +14,12 @@
 //! Output in `<out>/<name>/` (default `target/trade/<name>/`): `raw.csv`, `normalised.csv`,
 //! `complexity.csv`, `final.csv` (each with the header `criterion,RB,2BG,4WA,HBD`; `final.csv`
 //! ends with the row `score`, 0-10), `report.md` and `ranking.svg`; from simulations also
-//! `runs.csv` (every run and how it ended).
+//! `runs.csv` (every run and how it ended), and `report.md` then sets our figures beside the
+//! thesis's and says why they differ ([`compare`]).
 
 pub mod ahp;
 pub mod campaign;
+pub mod compare;
 pub mod report;
 pub mod simulate;
 pub mod spec;
@@ -270,8 +272,17 @@ pub fn run(opts: &TradeOptions) -> Result<PathBuf, String> {
     };
     let mut report = std::fs::read_to_string(dir.join("report.md"))
         .map_err(|e| format!("{}: {e}", dir.join("report.md").display()))?;
-    report.push_str(&campaign::report_section(
-        &sims, &settings, opts.quick, started,
+    let thesis = analyse(&spec, &TradeSpec::thesis())?;
+    let summaries: Vec<compare::Summary> = sims.iter().map(|x| x.summary(&settings)).collect();
+    let nominal = compare::Nominal {
+        drm1: settings.drm1.0,
+        drm2: settings.drm2.0,
+        radius: settings.target_radius,
+        drm3: settings.drm3_speed,
+    };
+    let footer = campaign::footer(&sims, &settings, opts.quick, started);
+    report.push_str(&compare::comparison(
+        &spec, &data, &result, &thesis, &summaries, nominal, &footer,
     ));
     w("report.md", report)?;
     w("runs.csv", campaign::runs_csv(&sims))?;

@@ -216,6 +216,55 @@ impl Run {
     }
 }
 
+impl Run {
+    /// Radius (m) of the least-squares circle through the core's path (the steering gain's
+    /// numerator); infinite for a straight path.
+    pub fn path_radius(&self) -> f64 {
+        fit_circle(self.samples.iter().map(|s| (s.position[0], s.position[1])))
+    }
+}
+
+/// Radius of the algebraic (Kåsa) least-squares circle `x² + y² + D x + E y + F = 0` through
+/// the points (normal equations solved by Cramer's rule); infinite for collinear points.
+pub fn fit_circle(points: impl Iterator<Item = (f64, f64)>) -> f64 {
+    // Normal equations A [D E F]ᵀ = b with rows (x, y, 1) and right side −(x² + y²).
+    let (mut a, mut b) = ([[0.0f64; 3]; 3], [0.0f64; 3]);
+    for (x, y) in points {
+        let row = [x, y, 1.0];
+        let r2 = x * x + y * y;
+        for i in 0..3 {
+            for j in 0..3 {
+                a[i][j] += row[i] * row[j];
+            }
+            b[i] -= row[i] * r2;
+        }
+    }
+    let det = |m: &[[f64; 3]; 3]| {
+        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+    };
+    let d = det(&a);
+    let scale = a.iter().flatten().fold(0.0f64, |m, v| m.max(v.abs()));
+    if d.is_nan() || d.abs() <= 1e-12 * scale.powi(3) {
+        return f64::INFINITY;
+    }
+    let solve = |k: usize| {
+        let mut m = a;
+        for i in 0..3 {
+            m[i][k] = b[i];
+        }
+        det(&m) / d
+    };
+    let (dd, ee, ff) = (solve(0), solve(1), solve(2));
+    let r2 = 0.25 * (dd * dd + ee * ee) - ff;
+    if r2 > 0.0 && r2.is_finite() {
+        r2.sqrt()
+    } else {
+        f64::INFINITY
+    }
+}
+
 /// `√(mean x²)` (0 for no samples).
 fn rms(xs: impl Iterator<Item = f64>) -> f64 {
     let (mut s, mut n) = (0.0, 0usize);
@@ -662,6 +711,17 @@ mod tests {
         assert_eq!((best, runs.len()), (Some(3.0), 4));
         let (best, _) = min_steering_radius_by(radius(9.0), &[6.0, 4.0]).unwrap();
         assert_eq!(best, None);
+    }
+
+    #[test]
+    fn a_circle_is_fitted_and_a_line_has_no_radius() {
+        let on = |k: usize| {
+            let a = 0.3 * k as f64;
+            (1.5 + 2.5 * a.cos(), -4.0 + 2.5 * a.sin())
+        };
+        let r = fit_circle((0..20).map(on));
+        assert!((r - 2.5).abs() < 1e-9, "{r}");
+        assert!(fit_circle((0..20).map(|k| (k as f64, 2.0 * k as f64))).is_infinite());
     }
 
     #[test]
