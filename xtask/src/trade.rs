@@ -17,6 +17,7 @@ use anyhow::{anyhow, Context};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+use trrex::trade::campaign::Settings;
 use trrex::trade::compare::{comparison, Nominal, Summary};
 use trrex::trade::report::trace_svg;
 use trrex::trade::spec::TradeSpec;
@@ -36,47 +37,6 @@ pub struct Args {
     /// Coarse searches (speed steps of 0.3 m/s, four radii): a quick look, not the trade.
     #[arg(long)]
     pub quick: bool,
-}
-
-/// The searches' settings (all ours where the thesis is silent; see `report.md`).
-#[derive(Clone, Debug)]
-struct Settings {
-    /// DRM1 search: first (nominal) speed, step, last (m/s).
-    drm1: (f64, f64, f64),
-    /// DRM2 search (the thesis runs DRM2 at 0.1 m/s).
-    drm2: (f64, f64, f64),
-    /// DRM3 slip-stability search on the position-error circle.
-    slip: (f64, f64, f64),
-    /// DRM3 speed (m/s, thesis 1 m/s).
-    drm3_speed: f64,
-    /// DRM3 target radius of the position-error run (m).
-    target_radius: f64,
-    /// Decreasing radii of the minimum-steering-radius search (m).
-    radii: Vec<f64>,
-}
-
-impl Settings {
-    fn new(quick: bool) -> Self {
-        if quick {
-            Self {
-                drm1: (0.5, 0.3, 2.0),
-                drm2: (0.1, 0.3, 1.6),
-                slip: (1.0, 0.3, 2.5),
-                drm3_speed: 1.0,
-                target_radius: 6.0,
-                radii: vec![6.0, 4.0, 2.0, 1.0],
-            }
-        } else {
-            Self {
-                drm1: (0.5, 0.1, 2.5),
-                drm2: (0.1, 0.1, 2.0),
-                slip: (1.0, 0.1, 3.0),
-                drm3_speed: 1.0,
-                target_radius: 6.0,
-                radii: vec![10.0, 8.0, 7.0, 6.0, 5.0, 4.0, 3.0, 2.5, 2.0, 1.5, 1.0, 0.75],
-            }
-        }
-    }
 }
 
 /// Everything simulated for one architecture.
@@ -260,19 +220,12 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         .collect::<Result<_, _>>()
         .map_err(|e| anyhow!(e))?;
     let wall = t0.elapsed().as_secs_f64();
-    let mut data = TradeSpec::thesis();
-    data.architectures = sims.iter().map(|s| s.name.clone()).collect();
-    for d in &mut data.drm {
-        for c in &mut d.criteria {
-            let values = sims
-                .iter()
-                .map(|s| s.figure(&d.name, &c.name))
-                .collect::<Option<Vec<f64>>>()
-                .ok_or_else(|| anyhow!("no simulated figure {}.{}", d.name, c.name))?;
-            c.values = Some(values);
-        }
-    }
-    data.mass.values = Some(sims.iter().map(|s| s.mass).collect());
+    let data = trrex::trade::simulated_data(
+        sims.iter().map(|s| s.name.clone()).collect(),
+        sims.iter().map(|s| s.mass).collect(),
+        |k, drm, criterion| sims[k].figure(drm, criterion),
+    )
+    .map_err(|e| anyhow!(e))?;
     let ours = analyse(&spec, &data).map_err(|e| anyhow!("trade on simulated figures: {e}"))?;
     let thesis = analyse(&spec, &TradeSpec::thesis()).map_err(|e| anyhow!(e))?;
     let dir = args.out_dir.join("simulated");

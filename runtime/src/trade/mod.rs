@@ -257,7 +257,11 @@ pub fn run(opts: &TradeOptions) -> Result<PathBuf, String> {
         }
     };
     let sims = campaign::run(&fmu, &spec.architectures, &settings, jobs, &progress)?;
-    let data = simulated_data(&spec, &sims)?;
+    let data = simulated_data(
+        spec.architectures.clone(),
+        sims.iter().map(|s| s.mass).collect(),
+        |k, drm, criterion| sims[k].figure(drm, criterion),
+    )?;
     let result = analyse(&spec, &data)?;
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     let source = format!(
@@ -289,22 +293,26 @@ pub fn run(opts: &TradeOptions) -> Result<PathBuf, String> {
     Ok(dir)
 }
 
-/// The simulated figures in the schema of the thesis tables (every criterion of the thesis's
-/// DRMs, the mass), for [`analyse`].
-pub fn simulated_data(spec: &TradeSpec, sims: &[campaign::Simulated]) -> Result<TradeSpec, String> {
+/// The simulated figures in the schema of the thesis tables, for [`analyse`]: every criterion
+/// of the thesis's DRMs from `figure(architecture index, drm, criterion)`, and the masses (kg),
+/// one per architecture. Used by `trrex trade` and by `cargo xtask trade` (in process).
+pub fn simulated_data(
+    architectures: Vec<String>,
+    masses: Vec<f64>,
+    figure: impl Fn(usize, &str, &str) -> Option<f64>,
+) -> Result<TradeSpec, String> {
     let mut data = TradeSpec::thesis();
-    data.architectures = spec.architectures.clone();
     for d in &mut data.drm {
         for c in &mut d.criteria {
-            let values = sims
-                .iter()
-                .map(|s| s.figure(&d.name, &c.name))
+            let values = (0..architectures.len())
+                .map(|k| figure(k, &d.name, &c.name))
                 .collect::<Option<Vec<f64>>>()
                 .ok_or_else(|| format!("no simulated figure {}.{}", d.name, c.name))?;
             c.values = Some(values);
         }
     }
-    data.mass.values = Some(sims.iter().map(|s| s.mass).collect());
+    data.architectures = architectures;
+    data.mass.values = Some(masses);
     Ok(data)
 }
 
